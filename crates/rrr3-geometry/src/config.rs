@@ -1,0 +1,245 @@
+//! Poses, working modes and configurations.
+
+use std::fmt;
+use std::str::FromStr;
+
+use nalgebra::{SVector, Vector3, Vector4};
+
+use crate::GeometryError;
+
+/// `2π/3`, the angle between consecutive platform edges (eqs. 3–4).
+pub const TWO_PI_3: f64 = 2.0 * std::f64::consts::FRAC_PI_3;
+
+/// A platform pose: the centroid `pc = (x, y)` and the orientation `α` of edge p1→p2.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pose {
+    /// x of the platform centroid, metres.
+    pub x_m: f64,
+    /// y of the platform centroid, metres.
+    pub y_m: f64,
+    /// Orientation α of the platform (direction of p1→p2), radians.
+    pub alpha_rad: f64,
+}
+
+/// The sign of `sin(φ_i − θ_i)` for one leg.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Sign {
+    /// `+`: the passive link turns counter-clockwise from the active link.
+    Plus,
+    /// `−`: the passive link turns clockwise from the active link.
+    Minus,
+}
+
+impl Sign {
+    /// `+1.0` or `−1.0`.
+    #[inline]
+    pub fn value(self) -> f64 {
+        match self {
+            Sign::Plus => 1.0,
+            Sign::Minus => -1.0,
+        }
+    }
+    /// The sign of `x` (`+` for `x ≥ 0`).
+    #[inline]
+    pub fn of(x: f64) -> Self {
+        if x >= 0.0 { Sign::Plus } else { Sign::Minus }
+    }
+    fn symbol(self) -> char {
+        match self {
+            Sign::Plus => '+',
+            Sign::Minus => '-',
+        }
+    }
+}
+
+/// The working mode: one [`Sign`] per leg (SPEC §4). Written `+-+` or `+,-,+`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct WorkingMode(pub [Sign; 3]);
+
+impl WorkingMode {
+    /// The paper preset's mode `(+, −, +)` (SPEC §4).
+    pub const PAPER: WorkingMode = WorkingMode([Sign::Plus, Sign::Minus, Sign::Plus]);
+
+    /// All eight working modes, `+++` first.
+    pub fn all() -> [WorkingMode; 8] {
+        let mut out = [WorkingMode([Sign::Plus; 3]); 8];
+        for (k, m) in out.iter_mut().enumerate() {
+            for i in 0..3 {
+                if (k >> (2 - i)) & 1 == 1 {
+                    m.0[i] = Sign::Minus;
+                }
+            }
+        }
+        out
+    }
+
+    /// The working mode of a configuration: `sign(sin(φ_i − θ_i))`.
+    pub fn of(q: &Configuration) -> Self {
+        let mut s = [Sign::Plus; 3];
+        for i in 0..3 {
+            s[i] = Sign::of((q.phi[i] - q.theta[i]).sin());
+        }
+        WorkingMode(s)
+    }
+}
+
+impl fmt::Display for WorkingMode {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for s in self.0 {
+            write!(f, "{}", s.symbol())?;
+        }
+        Ok(())
+    }
+}
+
+impl FromStr for WorkingMode {
+    type Err = GeometryError;
+    fn from_str(text: &str) -> Result<Self, Self::Err> {
+        let bad = || GeometryError::BadWorkingMode {
+            text: text.to_string(),
+        };
+        let signs: Vec<char> = text
+            .chars()
+            .filter(|c| !c.is_whitespace() && *c != ',' && *c != '(' && *c != ')')
+            .collect();
+        // With commas, every comma-separated item must be exactly one sign.
+        if text.contains(',') && text.split(',').any(|p| p.trim().trim_matches(['(', ')']).chars().count() != 1) {
+            return Err(bad());
+        }
+        if signs.len() != 3 {
+            return Err(bad());
+        }
+        let mut out = [Sign::Plus; 3];
+        for (i, c) in signs.iter().enumerate() {
+            out[i] = match c {
+                '+' => Sign::Plus,
+                '-' | '\u{2212}' => Sign::Minus,
+                _ => return Err(bad()),
+            };
+        }
+        Ok(WorkingMode(out))
+    }
+}
+
+/// A configuration `q = (θ1, θ2, θ3, φ1, φ2, φ3, α)` (SPEC §1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Configuration {
+    /// Active joint angles θ (absolute), radians.
+    pub theta: Vector3<f64>,
+    /// Passive link angles φ1..φ3 (absolute), radians.
+    pub phi: Vector3<f64>,
+    /// Platform orientation α, radians.
+    pub alpha: f64,
+}
+
+impl Configuration {
+    /// The 7-vector q.
+    pub fn q(&self) -> SVector<f64, 7> {
+        SVector::<f64, 7>::from_column_slice(&[
+            self.theta[0],
+            self.theta[1],
+            self.theta[2],
+            self.phi[0],
+            self.phi[1],
+            self.phi[2],
+            self.alpha,
+        ])
+    }
+    /// Builds a configuration from a 7-vector q.
+    pub fn from_q(q: &SVector<f64, 7>) -> Self {
+        Self {
+            theta: Vector3::new(q[0], q[1], q[2]),
+            phi: Vector3::new(q[3], q[4], q[5]),
+            alpha: q[6],
+        }
+    }
+    /// The passive 4-vector `φ_p = (φ1, φ2, φ3, α)`.
+    pub fn phi_p(&self) -> Vector4<f64> {
+        Vector4::new(self.phi[0], self.phi[1], self.phi[2], self.alpha)
+    }
+    /// Replaces the passive part with `φ_p`.
+    pub fn with_phi_p(&self, p: &Vector4<f64>) -> Self {
+        Self {
+            theta: self.theta,
+            phi: Vector3::new(p[0], p[1], p[2]),
+            alpha: p[3],
+        }
+    }
+}
+
+/// Cosines and sines of every angle of q, computed once and shared by all formulas.
+///
+/// Index order is q's: `0..3` θ, `3..6` φ, `6` α.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Trig {
+    /// `cos q_k`.
+    pub c: [f64; 7],
+    /// `sin q_k`.
+    pub s: [f64; 7],
+}
+
+impl Trig {
+    /// Evaluates all seven `sin_cos`.
+    #[inline]
+    pub fn new(q: &Configuration) -> Self {
+        let mut c = [0.0; 7];
+        let mut s = [0.0; 7];
+        for i in 0..3 {
+            (s[i], c[i]) = q.theta[i].sin_cos();
+            (s[3 + i], c[3 + i]) = q.phi[i].sin_cos();
+        }
+        (s[6], c[6]) = q.alpha.sin_cos();
+        Self { c, s }
+    }
+    /// `e(q_k) = (cos, sin)`.
+    #[inline]
+    pub fn e(&self, k: usize) -> [f64; 2] {
+        [self.c[k], self.s[k]]
+    }
+    /// `e(α + 2π/3)`, from the cached α by a fixed rotation.
+    #[inline]
+    pub fn e_alpha_2pi3(&self) -> [f64; 2] {
+        let (s0, c0) = (TWO_PI_3.sin(), TWO_PI_3.cos());
+        [self.c[6] * c0 - self.s[6] * s0, self.s[6] * c0 + self.c[6] * s0]
+    }
+}
+
+/// Wraps an angle to `(−π, π]`.
+#[inline]
+pub fn wrap_angle(x: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    let mut y = x.rem_euclid(TAU);
+    if y > PI {
+        y -= TAU;
+    }
+    y
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn working_mode_parses_both_spellings_and_round_trips() {
+        let a: WorkingMode = "+-+".parse().unwrap();
+        let b: WorkingMode = "+,-,+".parse().unwrap();
+        assert_eq!(a, WorkingMode::PAPER);
+        assert_eq!(b, WorkingMode::PAPER);
+        for m in WorkingMode::all() {
+            assert_eq!(m.to_string().parse::<WorkingMode>().unwrap(), m);
+        }
+        for bad in ["", "++", "++++", "+x+", "+,-+", "abc"] {
+            assert!(bad.parse::<WorkingMode>().is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn all_modes_are_distinct() {
+        let all = WorkingMode::all();
+        for i in 0..8 {
+            for j in 0..i {
+                assert_ne!(all[i], all[j]);
+            }
+        }
+    }
+}
