@@ -1,1 +1,41 @@
-//! placeholder
+//! # rrr3: the planar 3-RRR parallel manipulator, modelled, simulated and controlled
+//!
+//! This umbrella crate re-exports the layers, bottom to top:
+//!
+//! | layer | crate | what it does |
+//! |---|---|---|
+//! | geometry | [`geometry`] | mechanism, IK, loop closure, FK (all modes, branch following), S |
+//! | velocity | [`velocity`] | Jacobians, J̇ terms, point Jacobians, ∂S/∂θ, ∂P/∂θ |
+//!
+//! and [`reference`] holds the reference problems (the paper's manipulator, start pose and
+//! circle) that the tests, examples and benches share.
+//!
+//! ```
+//! let (m, q) = rrr3::reference::paper_start();
+//! assert!(rrr3::geometry::closure::loop_residual(&m, &q) < 1e-15);
+//! ```
+
+pub use rrr3_geometry as geometry;
+pub use rrr3_velocity as velocity;
+
+/// Reference problems shared by tests, examples and benches (SPEC §8).
+pub mod reference {
+    use rrr3_geometry::{inverse_kinematics, Configuration, Manipulator, Pose, WorkingMode};
+
+    /// The paper's start pose: `(0.23, 0.20, α = 0)` (SPEC §8).
+    pub const PAPER_START_POSE: Pose = Pose {
+        x_m: 0.23,
+        y_m: 0.20,
+        alpha_rad: 0.0,
+    };
+
+    /// The paper's manipulator and its start configuration (IK of [`PAPER_START_POSE`] in the
+    /// preset working mode `+-+`).
+    pub fn paper_start() -> (Manipulator, Configuration) {
+        let m = Manipulator::paper();
+        // The start pose is reachable in every mode (tested in rrr3-geometry).
+        let q = inverse_kinematics(&m, &PAPER_START_POSE, WorkingMode::PAPER)
+            .expect("the paper's start pose is reachable");
+        (m, q)
+    }
+}

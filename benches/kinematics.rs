@@ -1,0 +1,2 @@
+//! placeholder, replaced by the kinematics benches
+fn main() {}
