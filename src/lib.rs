@@ -6,6 +6,7 @@
 //! |---|---|---|
 //! | geometry | [`geometry`] | mechanism, IK, loop closure, FK (all modes, branch following), S |
 //! | velocity | [`velocity`] | Jacobians, J̇ terms, point Jacobians, ∂S/∂θ, ∂P/∂θ |
+//! | dynamics | [`dynamics`] | M, C·q̇, reduced model, multipliers and joint forces |
 //!
 //! and [`reference`] holds the reference problems (the paper's manipulator, start pose and
 //! circle) that the tests, examples and benches share.
@@ -17,6 +18,7 @@
 
 pub use rrr3_geometry as geometry;
 pub use rrr3_velocity as velocity;
+pub use rrr3_dynamics as dynamics;
 
 /// Reference problems shared by tests, examples and benches (SPEC §8).
 pub mod reference {

@@ -1,0 +1,2 @@
+//! placeholder, replaced by the dynamics benches
+fn main() {}

@@ -1,0 +1,375 @@
+//! The 7-coordinate Lagrangian model (eqs. 16–21) and the reduced model (eq. 26).
+
+use nalgebra::{Matrix3, RowVector3, SMatrix, SVector, Vector2, Vector3, Vector4};
+use rrr3_geometry::{
+    follow_branch, BranchOptions, Configuration, FkInfo, Manipulator, PotentialScale, Trig,
+};
+use rrr3_velocity::{BodyId, Kinematics, PointChain, Rates, VelocitySet};
+
+use crate::DynamicsError;
+
+/// 7×7 matrix.
+pub type Matrix7 = SMatrix<f64, 7, 7>;
+/// 7-vector.
+pub type Vector7 = SVector<f64, 7>;
+
+/// One rigid body with its mass-centre chain.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MassBody {
+    /// Which body.
+    pub id: BodyId,
+    /// Its mass centre as a chain from a base pivot.
+    pub centre: PointChain,
+    /// Mass, kg.
+    pub mass_kg: f64,
+    /// Inertia about the mass centre, kg·m².
+    pub inertia_kg_m2: f64,
+}
+
+/// The dynamic model of a manipulator: its seven bodies, ready for evaluation.
+#[derive(Debug, Clone)]
+pub struct Model {
+    manip: Manipulator,
+    bodies: [MassBody; 7],
+    centroid: PointChain,
+}
+
+/// The reduced model `Mθ·θ̈ + Cθ·θ̇ = τ` at one state (eq. 26).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reduced {
+    /// `Mθ = Jqθᵀ·M·Jqθ` (3×3).
+    pub m_theta: Matrix3<f64>,
+    /// `Cθ·θ̇ = Jqθᵀ·(M·J̇qθ·θ̇ + C·q̇)`.
+    pub c_theta_theta_dot: Vector3<f64>,
+    /// S at the configuration (carried into errors).
+    pub s: f64,
+}
+
+impl Reduced {
+    /// Forward dynamics `θ̈ = Mθ⁻¹·(τ − Cθ·θ̇)`.
+    ///
+    /// # Errors
+    /// [`DynamicsError::Singular`] when Mθ is not positive definite (near S = 0).
+    #[inline]
+    pub fn forward(&self, tau: &Vector3<f64>) -> Result<Vector3<f64>, DynamicsError> {
+        self.solve(&(tau - self.c_theta_theta_dot))
+    }
+
+    /// Solves `Mθ·x = rhs` by Cholesky.
+    ///
+    /// # Errors
+    /// [`DynamicsError::Singular`] when Mθ is not positive definite.
+    #[inline]
+    pub fn solve(&self, rhs: &Vector3<f64>) -> Result<Vector3<f64>, DynamicsError> {
+        match self.m_theta.cholesky() {
+            Some(ch) => {
+                let x = ch.solve(rhs);
+                if x.iter().all(|v| v.is_finite()) {
+                    Ok(x)
+                } else {
+                    Err(DynamicsError::Singular { s_value: self.s })
+                }
+            }
+            None => Err(DynamicsError::Singular { s_value: self.s }),
+        }
+    }
+
+    /// Inverse dynamics `τ = Mθ·θ̈ + Cθ·θ̇`.
+    #[inline]
+    pub fn inverse(&self, theta_ddot: &Vector3<f64>) -> Vector3<f64> {
+        self.m_theta * theta_ddot + self.c_theta_theta_dot
+    }
+
+    /// Kinetic energy `T = ½·θ̇ᵀ·Mθ·θ̇`, joules.
+    #[inline]
+    pub fn kinetic_energy(&self, theta_dot: &Vector3<f64>) -> f64 {
+        0.5 * theta_dot.dot(&(self.m_theta * theta_dot))
+    }
+}
+
+/// The multiplier form's solution (eq. 21).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MultiplierSolution {
+    /// `q̈` (7).
+    pub q_ddot: Vector7,
+    /// `λ = (λ12, λ34)`, newtons: the multipliers of η12 and η34.
+    pub lambda: Vector4<f64>,
+    /// Force exerted on the platform at each vertex `p1, p2, p3` by the leg attached there,
+    /// newtons, world frame. `f2 = λ12 − λ34`, `f3 = λ34` (the loop-closing joints), and `f1`
+    /// from the platform's Newton equation.
+    pub joint_force_on_platform_n: [[f64; 2]; 3],
+}
+
+impl Model {
+    /// The model of `manip` with the platform's mass centre written through leg 1.
+    pub fn new(manip: Manipulator) -> Self {
+        Self::with_platform_leg(manip, 0)
+    }
+
+    /// The model with the platform's mass centre written through leg `leg` (0-based).
+    /// The reduced model does not depend on this choice (tested).
+    pub fn with_platform_leg(manip: Manipulator, leg: usize) -> Self {
+        let spec = manip.spec().clone();
+        let mk = |id: BodyId, local: [f64; 2], b: rrr3_geometry::Body| MassBody {
+            id,
+            centre: PointChain::new(&manip, id, local, leg),
+            mass_kg: b.mass_kg,
+            inertia_kg_m2: b.inertia_kg_m2,
+        };
+        let bodies = [
+            mk(BodyId::Active(0), [manip.l(0) / 2.0, 0.0], spec.active_body[0]),
+            mk(BodyId::Active(1), [manip.l(1) / 2.0, 0.0], spec.active_body[1]),
+            mk(BodyId::Active(2), [manip.l(2) / 2.0, 0.0], spec.active_body[2]),
+            mk(BodyId::Passive(0), [manip.r(0) / 2.0, 0.0], spec.passive_body[0]),
+            mk(BodyId::Passive(1), [manip.r(1) / 2.0, 0.0], spec.passive_body[1]),
+            mk(BodyId::Passive(2), [manip.r(2) / 2.0, 0.0], spec.passive_body[2]),
+            mk(BodyId::Platform, manip.centroid_local(), spec.platform_body),
+        ];
+        let centroid = PointChain::centroid(&manip);
+        Self {
+            manip,
+            bodies,
+            centroid,
+        }
+    }
+
+    /// The paper's manipulator.
+    pub fn paper() -> Self {
+        Self::new(Manipulator::paper())
+    }
+
+    /// The manipulator.
+    #[inline]
+    pub fn manipulator(&self) -> &Manipulator {
+        &self.manip
+    }
+
+    /// The seven bodies.
+    #[inline]
+    pub fn bodies(&self) -> &[MassBody; 7] {
+        &self.bodies
+    }
+
+    /// The platform centroid's chain (the task point).
+    #[inline]
+    pub fn centroid(&self) -> &PointChain {
+        &self.centroid
+    }
+
+    /// The mass matrix `M(q) = Σ (m·Jvᵀ·Jv + I·Jωᵀ·Jω)` (7×7, eq. 17).
+    pub fn mass_matrix(&self, t: &Trig) -> Matrix7 {
+        let mut mm = Matrix7::zeros();
+        for b in &self.bodies {
+            let jv = b.centre.jacobian(t);
+            mm += jv.transpose() * jv * b.mass_kg;
+            let k = b.id.angle_index();
+            mm[(k, k)] += b.inertia_kg_m2;
+        }
+        mm
+    }
+
+    /// `∂M/∂q_k` (analytic). Column `k` of each body's Jv is `L·e'(q_k + δ)`, whose derivative
+    /// is `−L·e(q_k + δ)`; the other columns do not depend on `q_k`.
+    pub fn dmass_dq(&self, t: &Trig, k: usize) -> Matrix7 {
+        let mut d = Matrix7::zeros();
+        for b in &self.bodies {
+            let jv = b.centre.jacobian(t);
+            let mut djv = SMatrix::<f64, 2, 7>::zeros();
+            for term in b.centre.terms() {
+                if term.coord == k {
+                    let v = term.vector(t);
+                    djv[(0, k)] -= v[0];
+                    djv[(1, k)] -= v[1];
+                }
+            }
+            let prod = djv.transpose() * jv;
+            d += (prod + prod.transpose()) * b.mass_kg;
+        }
+        d
+    }
+
+    /// `C(q, q̇)·q̇` from the Christoffel symbols (eq. 18) with the analytic ∂M/∂q.
+    pub fn coriolis_christoffel(&self, t: &Trig, q_dot: &Vector7) -> Vector7 {
+        let dm: [Matrix7; 7] = std::array::from_fn(|k| self.dmass_dq(t, k));
+        let mut out = Vector7::zeros();
+        for i in 0..7 {
+            let mut acc = 0.0;
+            for j in 0..7 {
+                for k in 0..7 {
+                    acc += 0.5 * (dm[k][(i, j)] + dm[j][(i, k)] - dm[i][(k, j)]) * q_dot[k] * q_dot[j];
+                }
+            }
+            out[i] = acc;
+        }
+        out
+    }
+
+    /// `C(q, q̇)·q̇ = Σ m·Jvᵀ·(J̇v·q̇)`, the planar-body form (rotational terms vanish because
+    /// each body's Jω is constant).
+    pub fn coriolis_planar(&self, t: &Trig, q_dot: &Vector7) -> Vector7 {
+        let mut out = Vector7::zeros();
+        for b in &self.bodies {
+            let jv = b.centre.jacobian(t);
+            out += jv.transpose() * b.centre.bias(t, q_dot) * b.mass_kg;
+        }
+        out
+    }
+
+    /// The reduced model from the 7×7 matrices: `Mθ = Jqθᵀ M Jqθ`,
+    /// `Cθθ̇ = Jqθᵀ (M J̇qθθ̇ + C q̇)` (eq. 26). The reference for [`Model::reduced`].
+    pub fn reduced_from_full(&self, kin: &Kinematics, rates: &Rates) -> Reduced {
+        let jq = kin.j_q_theta();
+        let mm = self.mass_matrix(&kin.trig);
+        let c = self.coriolis_planar(&kin.trig, &rates.q_dot);
+        Reduced {
+            m_theta: jq.transpose() * mm * jq,
+            c_theta_theta_dot: jq.transpose() * (mm * rates.jdot_q_theta_theta_dot + c),
+            s: kin.s,
+        }
+    }
+
+    /// The reduced model (eq. 26) body by body, without forming 7×7 matrices: for each body
+    /// `Jvθ = Jv·Jqθ`, `a = J̇v·q̇ + Jv·J̇qθ·θ̇`; `Mθ = Σ m Jvθᵀ Jvθ + I jωᵀ jω`,
+    /// `Cθθ̇ = Σ m Jvθᵀ a + I jωᵀ ω̇_bias`. The hot path.
+    #[inline]
+    pub fn reduced(&self, kin: &Kinematics, rates: &Rates) -> Reduced {
+        let t = &kin.trig;
+        let jpt = &kin.j_phi_theta;
+        let row = |k: usize| -> RowVector3<f64> {
+            if k < 3 {
+                let mut r = RowVector3::zeros();
+                r[k] = 1.0;
+                r
+            } else {
+                jpt.row(k - 3).into_owned()
+            }
+        };
+        let qd = &rates.q_dot;
+        let bias = &rates.jdot_q_theta_theta_dot;
+        let mut m_theta = Matrix3::zeros();
+        let mut c = Vector3::zeros();
+        for b in &self.bodies {
+            let mut jx = RowVector3::zeros();
+            let mut jy = RowVector3::zeros();
+            let mut acc = Vector2::<f64>::zeros();
+            for term in b.centre.terms() {
+                let v = term.vector(t);
+                let k = term.coord;
+                let r = row(k);
+                // column of Jv for q_k is (−v_y, v_x)
+                jx += r * (-v[1]);
+                jy += r * v[0];
+                let w2 = qd[k] * qd[k];
+                acc[0] += -v[0] * w2 - v[1] * bias[k];
+                acc[1] += -v[1] * w2 + v[0] * bias[k];
+            }
+            let m = b.mass_kg;
+            m_theta += (jx.transpose() * jx + jy.transpose() * jy) * m;
+            c += (jx.transpose() * acc[0] + jy.transpose() * acc[1]) * m;
+            let k = b.id.angle_index();
+            let rw = row(k);
+            m_theta += rw.transpose() * rw * b.inertia_kg_m2;
+            c += rw.transpose() * (b.inertia_kg_m2 * bias[k]);
+        }
+        Reduced {
+            m_theta,
+            c_theta_theta_dot: c,
+            s: kin.s,
+        }
+    }
+
+    /// Kinetic energy `½ q̇ᵀ M q̇` from the 7-coordinate model, joules.
+    pub fn kinetic_energy_full(&self, t: &Trig, q_dot: &Vector7) -> f64 {
+        0.5 * q_dot.dot(&(self.mass_matrix(t) * q_dot))
+    }
+
+    /// The multiplier form (eq. 21) as one linear system:
+    /// `[M −Jηqᵀ; Jηq 0]·[q̈; λ] = [τ_q − C q̇; −J̇ηq q̇]`, with `τ_q = (τ, 0, 0, 0, 0)`.
+    ///
+    /// # Errors
+    /// [`DynamicsError::Singular`] when the KKT matrix cannot be factored.
+    pub fn multipliers(
+        &self,
+        kin: &Kinematics,
+        rates: &Rates,
+        tau: &Vector3<f64>,
+    ) -> Result<MultiplierSolution, DynamicsError> {
+        let t = &kin.trig;
+        let mm = self.mass_matrix(t);
+        let jq = kin.j_eta_q();
+        let mut kkt = SMatrix::<f64, 11, 11>::zeros();
+        kkt.fixed_view_mut::<7, 7>(0, 0).copy_from(&mm);
+        kkt.fixed_view_mut::<7, 4>(0, 7).copy_from(&(-jq.transpose()));
+        kkt.fixed_view_mut::<4, 7>(7, 0).copy_from(&jq);
+        let c = self.coriolis_planar(t, &rates.q_dot);
+        let g = kin.jdot_eta_q_q_dot(&self.manip, &rates.q_dot);
+        let mut rhs = SVector::<f64, 11>::zeros();
+        for i in 0..7 {
+            rhs[i] = -c[i] + if i < 3 { tau[i] } else { 0.0 };
+        }
+        for i in 0..4 {
+            rhs[7 + i] = -g[i];
+        }
+        let x = kkt
+            .lu()
+            .solve(&rhs)
+            .filter(|x| x.iter().all(|v| v.is_finite()))
+            .ok_or(DynamicsError::Singular { s_value: kin.s })?;
+        let q_ddot = Vector7::from_iterator(x.iter().take(7).copied());
+        let lambda = Vector4::new(x[7], x[8], x[9], x[10]);
+        let f2 = [lambda[0] - lambda[2], lambda[1] - lambda[3]];
+        let f3 = [lambda[2], lambda[3]];
+        // Platform: m·a_c = f1 + f2 + f3.
+        let pl = &self.bodies[6];
+        let a_c = pl.centre.jacobian(t) * q_ddot + pl.centre.bias(t, &rates.q_dot);
+        let f1 = [
+            pl.mass_kg * a_c[0] - f2[0] - f3[0],
+            pl.mass_kg * a_c[1] - f2[1] - f3[1],
+        ];
+        Ok(MultiplierSolution {
+            q_ddot,
+            lambda,
+            joint_force_on_platform_n: [f1, f2, f3],
+        })
+    }
+}
+
+/// Everything one evaluation of the per-step hot path computes.
+#[derive(Debug, Clone)]
+pub struct StepEval {
+    /// The configuration found by branch-following FK.
+    pub config: Configuration,
+    /// FK diagnostics.
+    pub fk: FkInfo,
+    /// The velocity set (Jacobians, rates, J1, J̇1θ̇, ∂P/∂θ).
+    pub vel: VelocitySet,
+    /// The reduced model.
+    pub reduced: Reduced,
+}
+
+impl Model {
+    /// The per-step hot path without the control law: branch-following FK from `prev` to
+    /// `theta`, the velocity set at `theta_dot`, and the reduced model. Allocation-free.
+    ///
+    /// # Errors
+    /// FK failures ([`DynamicsError::Geometry`]) and singularities ([`DynamicsError::Velocity`]).
+    #[inline]
+    pub fn evaluate(
+        &self,
+        prev: &Configuration,
+        theta: &Vector3<f64>,
+        theta_dot: &Vector3<f64>,
+        scale: PotentialScale,
+        opts: &BranchOptions,
+    ) -> Result<StepEval, DynamicsError> {
+        let (config, fk) = follow_branch(&self.manip, prev, theta, opts)?;
+        let vel = VelocitySet::new(&self.manip, &self.centroid, &config, theta_dot, scale)?;
+        let reduced = self.reduced(&vel.kin, &vel.rates);
+        Ok(StepEval {
+            config,
+            fk,
+            vel,
+            reduced,
+        })
+    }
+}
