@@ -1,0 +1,222 @@
+//! Control laws behind one trait (SPEC §7).
+
+use nalgebra::{Matrix2, Matrix2x3, Matrix3, Vector2, Vector3};
+use rrr3_dynamics::{Model, StepEval};
+use rrr3_geometry::PotentialScale;
+
+use crate::{ControlError, RefPoint};
+
+/// PD gains of the task-space error dynamics `ë + Kv·ė + Kp·e = 0` (eq. 32), with
+/// `Kp = kp·I`, `Kv = kv·I`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gains {
+    /// Proportional gain `kp`, 1/s². The paper uses 1000.
+    pub kp: f64,
+    /// Velocity gain `kv`, 1/s. The paper uses `2√kp` (critical damping), ≈ 63.2.
+    pub kv: f64,
+}
+
+impl Gains {
+    /// The paper's gains: `kp = 1000`, `kv = 2√kp`.
+    pub fn paper() -> Self {
+        Self::critically_damped(1000.0)
+    }
+    /// `kv = 2√kp`.
+    pub fn critically_damped(kp: f64) -> Self {
+        Self {
+            kp,
+            kv: 2.0 * kp.sqrt(),
+        }
+    }
+}
+
+/// What a controller sees at one instant.
+#[derive(Debug, Clone, Copy)]
+pub struct ControlInput<'a> {
+    /// The dynamic model (for the manipulator and the task point).
+    pub model: &'a Model,
+    /// FK, velocity set and reduced model at the current state.
+    pub eval: &'a StepEval,
+    /// Active rates θ̇, rad/s.
+    pub theta_dot: &'a Vector3<f64>,
+    /// The reference at this instant.
+    pub reference: RefPoint,
+}
+
+/// A controller's output and its parts.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ControlOutput {
+    /// Applied torque τ, N·m.
+    pub tau: Vector3<f64>,
+    /// The second task's torque τs = k·∂P/∂θ (eq. 39), N·m (zero without avoidance).
+    pub tau_s: Vector3<f64>,
+    /// The commanded joint acceleration θ̈ (eq. 42), rad/s².
+    pub theta_ddot: Vector3<f64>,
+    /// Tracking error `e = r1 − r1d`, metres.
+    pub error: Vector2<f64>,
+    /// Its rate `ė`, m/s.
+    pub error_rate: Vector2<f64>,
+}
+
+/// A control law: torques from the state and the reference.
+pub trait Controller: Send + Sync {
+    /// A short name (`paper`, `no-avoidance`, `fixed-orientation`).
+    fn name(&self) -> &'static str;
+    /// The torque at one instant.
+    ///
+    /// # Errors
+    /// [`ControlError`] when a Jacobian or Mθ cannot be inverted.
+    fn compute(&self, input: &ControlInput<'_>) -> Result<ControlOutput, ControlError>;
+}
+
+fn tracking_terms(input: &ControlInput<'_>) -> (Vector2<f64>, Vector2<f64>) {
+    let pc = input.model.centroid().position(&input.eval.vel.kin.trig);
+    let e = Vector2::new(pc[0], pc[1]) - input.reference.r;
+    let ed = input.eval.vel.j1 * input.theta_dot - input.reference.v;
+    (e, ed)
+}
+
+/// `J1# = J1ᵀ (J1 J1ᵀ)⁻¹` (Moore–Penrose) and `h1` of eq. 34.
+fn tracking_acceleration(
+    input: &ControlInput<'_>,
+    gains: &Gains,
+) -> Result<(Matrix2x3<f64>, nalgebra::Matrix3x2<f64>, Vector3<f64>, Vector2<f64>, Vector2<f64>), ControlError>
+{
+    let j1 = input.eval.vel.j1;
+    let (e, ed) = tracking_terms(input);
+    let h1 = input.reference.a - ed * gains.kv - e * gains.kp - input.eval.vel.j1_dot_theta_dot;
+    let jjt: Matrix2<f64> = j1 * j1.transpose();
+    let det = jjt.determinant();
+    let scale = jjt.amax().powi(2);
+    let inv = jjt
+        .try_inverse()
+        .filter(|_| det.abs() > 1e-14 * scale)
+        .ok_or(ControlError::TaskSingular {
+            det,
+            s_value: input.eval.vel.kin.s,
+        })?;
+    let pinv = j1.transpose() * inv;
+    Ok((j1, pinv, pinv * h1, e, ed))
+}
+
+/// The paper's task-priority law with singularity avoidance (eqs. 34, 39, 41, 42) and
+/// computed torque: `θ̈ = J1#·h1 + (I − J1#·J1)·Mθ⁻¹(k·∂P/∂θ − Cθ·θ̇)`, `τ = Mθ·θ̈ + Cθ·θ̇`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TaskPriority {
+    /// Tracking gains.
+    pub gains: Gains,
+    /// Avoidance gain `k`, N·m (the paper: 115, with `P = |det Jηφ|`).
+    pub k_nm: f64,
+    /// Scale of the potential P.
+    pub scale: PotentialScale,
+}
+
+impl TaskPriority {
+    /// The paper preset: kp = 1000, kv = 2√kp, k = 115 N·m, `P = |det Jηφ|` (SPEC §7).
+    pub fn paper() -> Self {
+        Self {
+            gains: Gains::paper(),
+            k_nm: 115.0,
+            scale: PotentialScale::DetJEtaPhi,
+        }
+    }
+}
+
+impl Controller for TaskPriority {
+    fn name(&self) -> &'static str {
+        "paper"
+    }
+    fn compute(&self, input: &ControlInput<'_>) -> Result<ControlOutput, ControlError> {
+        let (j1, pinv, acc_t, e, ed) = tracking_acceleration(input, &self.gains)?;
+        let red = &input.eval.reduced;
+        let tau_s = input.eval.vel.dp_dtheta.transpose() * self.k_nm;
+        let acc_s = red.forward(&tau_s)?;
+        let null = Matrix3::identity() - pinv * j1;
+        let theta_ddot = acc_t + null * acc_s;
+        Ok(ControlOutput {
+            tau: red.inverse(&theta_ddot),
+            tau_s,
+            theta_ddot,
+            error: e,
+            error_rate: ed,
+        })
+    }
+}
+
+/// Tracking only, minimum-norm: `θ̈ = J1#·h1`, no null-space term (τs = 0). This is the
+/// "without the second task" baseline. (The paper's law with `k = 0` is different: it keeps
+/// the null-space term `−(I − J1#J1)·Mθ⁻¹·Cθ·θ̇`; use [`TaskPriority`] with `k_nm = 0`.)
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MinimumNorm {
+    /// Tracking gains.
+    pub gains: Gains,
+}
+
+impl Controller for MinimumNorm {
+    fn name(&self) -> &'static str {
+        "no-avoidance"
+    }
+    fn compute(&self, input: &ControlInput<'_>) -> Result<ControlOutput, ControlError> {
+        let (_, _, acc_t, e, ed) = tracking_acceleration(input, &self.gains)?;
+        Ok(ControlOutput {
+            tau: input.eval.reduced.inverse(&acc_t),
+            tau_s: Vector3::zeros(),
+            theta_ddot: acc_t,
+            error: e,
+            error_rate: ed,
+        })
+    }
+}
+
+/// Computed-torque tracking of `(x, y, α0)`: the orientation is held, as a user without the
+/// redundancy idea would do. Task Jacobian `[J1; ∂α/∂θ]` (3×3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FixedOrientation {
+    /// Gains (the same kp, kv on x, y and α).
+    pub gains: Gains,
+    /// The held orientation α0, radians.
+    pub alpha_ref_rad: f64,
+}
+
+impl Controller for FixedOrientation {
+    fn name(&self) -> &'static str {
+        "fixed-orientation"
+    }
+    fn compute(&self, input: &ControlInput<'_>) -> Result<ControlOutput, ControlError> {
+        let vel = &input.eval.vel;
+        let (e, ed) = tracking_terms(input);
+        let j_alpha = vel.kin.j_phi_theta.row(3);
+        let mut j = Matrix3::zeros();
+        j.fixed_view_mut::<2, 3>(0, 0).copy_from(&vel.j1);
+        j.row_mut(2).copy_from(&j_alpha);
+        let ea = input.eval.config.alpha - self.alpha_ref_rad;
+        let ead = (j_alpha * input.theta_dot)[0];
+        let bias = Vector3::new(
+            vel.j1_dot_theta_dot[0],
+            vel.j1_dot_theta_dot[1],
+            vel.rates.jdot_q_theta_theta_dot[6],
+        );
+        let g = &self.gains;
+        let h = Vector3::new(
+            input.reference.a[0] - g.kv * ed[0] - g.kp * e[0],
+            input.reference.a[1] - g.kv * ed[1] - g.kp * e[1],
+            -g.kv * ead - g.kp * ea,
+        ) - bias;
+        let det = j.determinant();
+        let theta_ddot = j
+            .lu()
+            .solve(&h)
+            .filter(|x| x.iter().all(|v| v.is_finite()))
+            .ok_or(ControlError::TaskSingular {
+                det,
+                s_value: vel.kin.s,
+            })?;
+        Ok(ControlOutput {
+            tau: input.eval.reduced.inverse(&theta_ddot),
+            tau_s: Vector3::zeros(),
+            theta_ddot,
+            error: e,
+            error_rate: ed,
+        })
+    }
+}
