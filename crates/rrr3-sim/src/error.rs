@@ -1,0 +1,52 @@
+//! The sim layer's error type (set-up errors; why a run stopped is a [`crate::StopReason`]).
+
+use rrr3_control::ControlError;
+use rrr3_geometry::GeometryError;
+use thiserror::Error;
+
+/// Errors that prevent a run from starting, or from writing its files.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum SimError {
+    /// A scenario value is out of its allowed range.
+    #[error("scenario: `{key}` = {value} is out of range: {allowed}")]
+    OutOfRange {
+        /// Dotted key path, e.g. `controller.kp`.
+        key: String,
+        /// The value given.
+        value: String,
+        /// The allowed range.
+        allowed: &'static str,
+    },
+    /// The scenario file could not be parsed (syntax, unknown key, wrong type).
+    #[error("scenario: at `{key}`: {message}")]
+    Parse {
+        /// Dotted key path where parsing failed (`.` for the document root).
+        key: String,
+        /// What the parser said.
+        message: String,
+    },
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// Serialising an output failed.
+    #[error("writing {what}: {message}")]
+    Serialize {
+        /// What was being written.
+        what: &'static str,
+        /// The serialiser's message.
+        message: String,
+    },
+    /// From the geometry layer (e.g. the start pose is out of reach).
+    #[error("start: {0}")]
+    Geometry(#[from] GeometryError),
+    /// From the control layer (e.g. a bad path).
+    #[error("path: {0}")]
+    Control(#[from] ControlError),
+}

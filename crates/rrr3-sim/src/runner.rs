@@ -1,0 +1,758 @@
+//! The simulation loop: fixed-step RK4 or adaptive Dormand–Prince 5(4) on the state
+//! `(θ, θ̇, W)`, with branch-following FK at every stage (SPEC §6, §8).
+//!
+//! `W = ∫τ·θ̇ dt` is integrated with the state so that the energy balance `ΔT = W` can be
+//! checked to integration accuracy.
+
+use std::time::Instant;
+
+use nalgebra::{SVector, Vector3};
+use rrr3_control::{ControlError, ControlInput, ControlOutput, Controller, Reference};
+use rrr3_dynamics::{DynamicsError, Model, StepEval};
+use rrr3_geometry::{
+    inverse_kinematics, BranchOptions, Configuration, GeometryError, Pose, PotentialScale,
+    WorkingMode,
+};
+use rrr3_velocity::VelocityError;
+
+/// The integrated state `(θ, θ̇, W)`.
+pub type State = SVector<f64, 7>;
+
+/// The time integrator.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Integrator {
+    /// Classical fixed-step Runge–Kutta 4.
+    Rk4 {
+        /// Step, seconds (default 1e-4).
+        dt_s: f64,
+    },
+    /// Adaptive embedded Runge–Kutta, Dormand–Prince 5(4) with FSAL.
+    DormandPrince {
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance (rad, rad/s, J).
+        atol: f64,
+        /// Largest step, seconds.
+        max_step_s: f64,
+        /// Records are written on this time grid (steps are clipped to land on it), seconds.
+        output_interval_s: f64,
+    },
+}
+
+/// When the controller runs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ControlTiming {
+    /// Inside every integrator stage (the paper's idealisation).
+    Continuous,
+    /// Sampled at `rate_hz` with a zero-order hold (the realistic case).
+    Sampled {
+        /// Control rate, Hz.
+        rate_hz: f64,
+    },
+}
+
+/// Everything about a run except the model, controller and reference.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunSettings {
+    /// The integrator.
+    pub integrator: Integrator,
+    /// Simulated time, seconds (the paper: 2.5).
+    pub duration_s: f64,
+    /// Controller timing.
+    pub control: ControlTiming,
+    /// The run stops with [`StopReason::Singularity`] when `|S|` falls below this.
+    pub s_stop: f64,
+    /// Record every n-th RK4 step (1: every step).
+    pub record_every: usize,
+    /// Scale of the potential P (used in the records and by the avoidance law).
+    pub potential: PotentialScale,
+    /// Branch-following FK options.
+    pub branch: BranchOptions,
+}
+
+impl RunSettings {
+    /// The paper's run: RK4 at 1e-4 s, 2.5 s, continuous control, stop below |S| = 1e-3.
+    pub fn paper() -> Self {
+        Self {
+            integrator: Integrator::Rk4 { dt_s: 1e-4 },
+            duration_s: 2.5,
+            control: ControlTiming::Continuous,
+            s_stop: DEFAULT_S_STOP,
+            record_every: 1,
+            potential: PotentialScale::DetJEtaPhi,
+            branch: BranchOptions::default(),
+        }
+    }
+}
+
+/// Default `|S|` at which a run is declared singular. At the paper's scale `|S| = 1e-3`
+/// means `|det Jηφ| ≈ 6e-7 m⁴` and a condition number of Jηφ in the thousands: the
+/// torques needed to follow the path grow like `1/S` from there.
+pub const DEFAULT_S_STOP: f64 = 1e-3;
+
+/// Why a run stopped (an outcome, not an error).
+#[derive(Debug, Clone, PartialEq)]
+pub enum StopReason {
+    /// The run reached its duration.
+    Completed,
+    /// `|S|` fell below the stop threshold, or S changed sign within a step.
+    Singularity {
+        /// Time, seconds.
+        t_s: f64,
+        /// S at the last evaluated configuration.
+        s: f64,
+        /// Pose there.
+        pose: Pose,
+    },
+    /// Branch-following FK did not converge.
+    FkNotConverged {
+        /// Time, seconds.
+        t_s: f64,
+        /// Newton iterations.
+        iterations: usize,
+        /// Residual, metres.
+        residual_m: f64,
+    },
+    /// Branch-following FK would have switched assembly or working mode.
+    BranchJump {
+        /// Time, seconds.
+        t_s: f64,
+        /// Modes before.
+        modes_before: String,
+        /// Modes after.
+        modes_after: String,
+    },
+    /// The reference leaves the reachable workspace.
+    ReferenceOutOfReach {
+        /// Time, seconds.
+        t_s: f64,
+        /// The unreachable reference point, metres.
+        point_m: [f64; 2],
+    },
+    /// The task Jacobian became singular (the controller cannot invert it).
+    TaskSingular {
+        /// Time, seconds.
+        t_s: f64,
+        /// The vanishing determinant.
+        det: f64,
+    },
+    /// The state stopped being finite.
+    NonFiniteState {
+        /// Time, seconds.
+        t_s: f64,
+    },
+    /// The adaptive integrator's step fell below its minimum.
+    StepSizeTooSmall {
+        /// Time, seconds.
+        t_s: f64,
+        /// The step, seconds.
+        h_s: f64,
+    },
+}
+
+impl StopReason {
+    /// A short machine-readable tag (`completed`, `singularity`, ...).
+    pub fn tag(&self) -> &'static str {
+        match self {
+            StopReason::Completed => "completed",
+            StopReason::Singularity { .. } => "singularity",
+            StopReason::FkNotConverged { .. } => "fk_not_converged",
+            StopReason::BranchJump { .. } => "branch_jump",
+            StopReason::ReferenceOutOfReach { .. } => "reference_out_of_reach",
+            StopReason::TaskSingular { .. } => "task_singular",
+            StopReason::NonFiniteState { .. } => "non_finite_state",
+            StopReason::StepSizeTooSmall { .. } => "step_size_too_small",
+        }
+    }
+
+    /// A one-line human description.
+    pub fn describe(&self) -> String {
+        match self {
+            StopReason::Completed => "completed".into(),
+            StopReason::Singularity { t_s, s, pose } => format!(
+                "type-II singularity at t = {t_s:.4} s: S = {s:.3e} at (x, y, α) = ({:.4} m, {:.4} m, {:.4} rad)",
+                pose.x_m, pose.y_m, pose.alpha_rad
+            ),
+            StopReason::FkNotConverged {
+                t_s,
+                iterations,
+                residual_m,
+            } => format!(
+                "forward kinematics did not converge at t = {t_s:.4} s ({iterations} iterations, residual {residual_m:.3e} m)"
+            ),
+            StopReason::BranchJump {
+                t_s,
+                modes_before,
+                modes_after,
+            } => format!("branch jump at t = {t_s:.4} s (working mode {modes_before} -> {modes_after})"),
+            StopReason::ReferenceOutOfReach { t_s, point_m } => format!(
+                "reference out of reach at t = {t_s:.4} s: ({:.4}, {:.4}) m",
+                point_m[0], point_m[1]
+            ),
+            StopReason::TaskSingular { t_s, det } => {
+                format!("task Jacobian singular at t = {t_s:.4} s (det {det:.3e})")
+            }
+            StopReason::NonFiniteState { t_s } => format!("non-finite state at t = {t_s:.4} s"),
+            StopReason::StepSizeTooSmall { t_s, h_s } => {
+                format!("step size {h_s:.3e} s too small at t = {t_s:.4} s")
+            }
+        }
+    }
+}
+
+/// One recorded instant of a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Record {
+    /// Time, seconds.
+    pub t_s: f64,
+    /// The configuration.
+    pub config: Configuration,
+    /// θ̇, rad/s.
+    pub theta_dot: Vector3<f64>,
+    /// Platform centroid, metres.
+    pub position_m: [f64; 2],
+    /// Reference point, metres.
+    pub reference_m: [f64; 2],
+    /// Tracking error `r1 − r1d`, metres.
+    pub error_m: [f64; 2],
+    /// S (eq. 37).
+    pub s: f64,
+    /// `det Jηφ`, m⁴.
+    pub det_j_eta_phi: f64,
+    /// Applied torque, N·m.
+    pub tau: Vector3<f64>,
+    /// Second-task torque τs, N·m.
+    pub tau_s: Vector3<f64>,
+    /// `|η|∞`, metres.
+    pub loop_residual_m: f64,
+    /// Kinetic energy, joules.
+    pub kinetic_energy_j: f64,
+    /// Work done by the actuators since t = 0, joules.
+    pub work_j: f64,
+}
+
+/// What a run produced: every record up to the stop, and why it stopped.
+#[derive(Debug, Clone)]
+pub struct RunResult {
+    /// Records in time order.
+    pub records: Vec<Record>,
+    /// Why the run stopped.
+    pub stop: StopReason,
+    /// Wall-clock time of the integration, seconds.
+    pub wall_time_s: f64,
+    /// Integrator steps taken (accepted).
+    pub steps: usize,
+    /// Steps rejected by the adaptive integrator.
+    pub rejected_steps: usize,
+    /// Derivative evaluations (FK + dynamics + control).
+    pub evaluations: usize,
+}
+
+/// A ready-to-run simulation.
+pub struct Simulation {
+    /// The controller's dynamic model (and the plant's, unless [`Simulation::plant`] is set:
+    /// the paper's exact-model assumption).
+    pub model: Model,
+    /// A different plant for robustness studies (model mismatch); `None`: the plant is `model`.
+    pub plant: Option<Model>,
+    /// The control law.
+    pub controller: Box<dyn Controller>,
+    /// The reference trajectory.
+    pub reference: Reference,
+    /// The working mode.
+    pub mode: WorkingMode,
+    /// The start configuration.
+    pub start: Configuration,
+    /// The start rates θ̇(0).
+    pub theta_dot0: Vector3<f64>,
+    /// Whether the controller holds α (then reachability is checked at that α).
+    pub fixed_alpha: Option<f64>,
+    /// Settings.
+    pub settings: RunSettings,
+}
+
+struct Stage {
+    eval: StepEval,
+    ctrl: ControlOutput,
+    deriv: State,
+    kinetic_energy_j: f64,
+}
+
+fn stop_from_dynamics(e: &DynamicsError, t_s: f64, last: &Configuration, model: &Model) -> StopReason {
+    let pose_at = |q: &Configuration| rrr3_geometry::closure::pose_of(model.manipulator(), q);
+    match e {
+        DynamicsError::Geometry(g) => stop_from_geometry(g, t_s, last, model),
+        DynamicsError::Velocity(VelocityError::Singular { s_value, .. })
+        | DynamicsError::Singular { s_value } => StopReason::Singularity {
+            t_s,
+            s: *s_value,
+            pose: pose_at(last),
+        },
+        DynamicsError::Velocity(VelocityError::Geometry(g)) => {
+            stop_from_geometry(g, t_s, last, model)
+        }
+        _ => StopReason::NonFiniteState { t_s },
+    }
+}
+
+fn stop_from_geometry(g: &GeometryError, t_s: f64, last: &Configuration, model: &Model) -> StopReason {
+    let pose = rrr3_geometry::closure::pose_of(model.manipulator(), last);
+    match g {
+        GeometryError::NotConverged {
+            iterations,
+            residual,
+        } => StopReason::FkNotConverged {
+            t_s,
+            iterations: *iterations,
+            residual_m: *residual,
+        },
+        GeometryError::BranchJump {
+            s_before,
+            s_after,
+            modes_before,
+            modes_after,
+            ..
+        } => {
+            if s_before.signum() != s_after.signum() {
+                // Crossing S = 0 between two evaluations: a singularity, seen from both sides.
+                StopReason::Singularity {
+                    t_s,
+                    s: if s_before.abs() < s_after.abs() { *s_before } else { *s_after },
+                    pose,
+                }
+            } else {
+                StopReason::BranchJump {
+                    t_s,
+                    modes_before: modes_before.clone(),
+                    modes_after: modes_after.clone(),
+                }
+            }
+        }
+        GeometryError::Singular { s_value, .. } => StopReason::Singularity {
+            t_s,
+            s: *s_value,
+            pose,
+        },
+        _ => StopReason::NonFiniteState { t_s },
+    }
+}
+
+impl Simulation {
+    /// Builds a simulation starting at rest... or at `theta_dot0`, from the IK of
+    /// `start_pose` in `mode`.
+    ///
+    /// # Errors
+    /// [`GeometryError::Unreachable`] if the start pose is out of reach.
+    pub fn new(
+        model: Model,
+        controller: Box<dyn Controller>,
+        reference: Reference,
+        mode: WorkingMode,
+        start_pose: Pose,
+        theta_dot0: Vector3<f64>,
+        fixed_alpha: Option<f64>,
+        settings: RunSettings,
+    ) -> Result<Self, GeometryError> {
+        let start = inverse_kinematics(model.manipulator(), &start_pose, mode)?;
+        Ok(Self {
+            model,
+            plant: None,
+            controller,
+            reference,
+            mode,
+            start,
+            theta_dot0,
+            fixed_alpha,
+            settings,
+        })
+    }
+
+    /// Checks, at 400 instants, that the reference can be reached in the working mode:
+    /// at the held α for a fixed-orientation controller, at some α otherwise.
+    pub fn check_reference(&self) -> Option<StopReason> {
+        let m = self.model.manipulator();
+        let dur = self.reference.duration_s().min(self.settings.duration_s);
+        let n = 400;
+        for k in 0..=n {
+            let t = dur * k as f64 / n as f64;
+            let r = self.reference.at(t).r;
+            let reachable = |alpha: f64| {
+                inverse_kinematics(
+                    m,
+                    &Pose {
+                        x_m: r[0],
+                        y_m: r[1],
+                        alpha_rad: alpha,
+                    },
+                    self.mode,
+                )
+                .is_ok()
+            };
+            let ok = match self.fixed_alpha {
+                Some(a) => reachable(a),
+                None => (0..720).any(|j| reachable(-std::f64::consts::PI + j as f64 * std::f64::consts::PI / 360.0)),
+            };
+            if !ok {
+                return Some(StopReason::ReferenceOutOfReach {
+                    t_s: t,
+                    point_m: [r[0], r[1]],
+                });
+            }
+        }
+        None
+    }
+
+    fn stage(
+        &self,
+        t: f64,
+        y: &State,
+        hint: &Configuration,
+        held: Option<&ControlOutput>,
+    ) -> Result<Stage, StopReason> {
+        if !y.iter().all(|v| v.is_finite()) {
+            return Err(StopReason::NonFiniteState { t_s: t });
+        }
+        let theta = Vector3::new(y[0], y[1], y[2]);
+        let theta_dot = Vector3::new(y[3], y[4], y[5]);
+        let eval = self
+            .model
+            .evaluate(hint, &theta, &theta_dot, self.settings.potential, &self.settings.branch)
+            .map_err(|e| stop_from_dynamics(&e, t, hint, &self.model))?;
+        if eval.vel.kin.s.abs() < self.settings.s_stop {
+            return Err(StopReason::Singularity {
+                t_s: t,
+                s: eval.vel.kin.s,
+                pose: rrr3_geometry::closure::pose_of(self.model.manipulator(), &eval.config),
+            });
+        }
+        let ctrl = match held {
+            Some(h) => {
+                // Zero-order hold: the torque is held; the error is re-evaluated for the record.
+                let mut c = *h;
+                let pc = self.model.centroid().position(&eval.vel.kin.trig);
+                let rp = self.reference.at(t);
+                c.error = nalgebra::Vector2::new(pc[0] - rp.r[0], pc[1] - rp.r[1]);
+                c
+            }
+            None => {
+                let input = ControlInput {
+                    model: &self.model,
+                    eval: &eval,
+                    theta_dot: &theta_dot,
+                    reference: self.reference.at(t),
+                };
+                self.controller.compute(&input).map_err(|e| match e {
+                    ControlError::TaskSingular { det, .. } => StopReason::TaskSingular { t_s: t, det },
+                    ControlError::Dynamics(d) => stop_from_dynamics(&d, t, &eval.config, &self.model),
+                    _ => StopReason::NonFiniteState { t_s: t },
+                })?
+            }
+        };
+        let plant_reduced = match &self.plant {
+            Some(p) => p.reduced(&eval.vel.kin, &eval.vel.rates),
+            None => eval.reduced,
+        };
+        let acc = plant_reduced
+            .forward(&ctrl.tau)
+            .map_err(|e| stop_from_dynamics(&e, t, &eval.config, &self.model))?;
+        let power = ctrl.tau.dot(&theta_dot);
+        let deriv = State::from_column_slice(&[
+            theta_dot[0],
+            theta_dot[1],
+            theta_dot[2],
+            acc[0],
+            acc[1],
+            acc[2],
+            power,
+        ]);
+        if !deriv.iter().all(|v| v.is_finite()) {
+            return Err(StopReason::NonFiniteState { t_s: t });
+        }
+        Ok(Stage {
+            eval,
+            ctrl,
+            deriv,
+            kinetic_energy_j: plant_reduced.kinetic_energy(&theta_dot),
+        })
+    }
+
+    fn record(&self, t: f64, y: &State, st: &Stage) -> Record {
+        let m = self.model.manipulator();
+        let kin = &st.eval.vel.kin;
+        let pc = self.model.centroid().position(&kin.trig);
+        let rp = self.reference.at(t);
+        let theta_dot = Vector3::new(y[3], y[4], y[5]);
+        Record {
+            t_s: t,
+            config: st.eval.config,
+            theta_dot,
+            position_m: pc,
+            reference_m: [rp.r[0], rp.r[1]],
+            error_m: [pc[0] - rp.r[0], pc[1] - rp.r[1]],
+            s: kin.s,
+            det_j_eta_phi: -m.det_scale() * kin.s,
+            tau: st.ctrl.tau,
+            tau_s: st.ctrl.tau_s,
+            loop_residual_m: rrr3_geometry::closure::eta(m, &kin.trig).amax(),
+            kinetic_energy_j: st.kinetic_energy_j,
+            work_j: y[6],
+        }
+    }
+
+    fn initial_state(&self) -> State {
+        let q = &self.start;
+        State::from_column_slice(&[
+            q.theta[0],
+            q.theta[1],
+            q.theta[2],
+            self.theta_dot0[0],
+            self.theta_dot0[1],
+            self.theta_dot0[2],
+            0.0,
+        ])
+    }
+
+    /// Runs to completion or to the first stop. Never panics on a numerical failure: the
+    /// records up to that moment are returned with the reason.
+    pub fn run(&self) -> RunResult {
+        self.run_with_progress(&mut |_t| {})
+    }
+
+    /// As [`Simulation::run`], calling `progress(t)` now and then.
+    pub fn run_with_progress(&self, progress: &mut dyn FnMut(f64)) -> RunResult {
+        let clock = Instant::now();
+        let mut out = RunResult {
+            records: Vec::new(),
+            stop: StopReason::Completed,
+            wall_time_s: 0.0,
+            steps: 0,
+            rejected_steps: 0,
+            evaluations: 0,
+        };
+        let y0 = self.initial_state();
+        let first = match self.stage(0.0, &y0, &self.start, None) {
+            Ok(s) => s,
+            Err(stop) => {
+                out.stop = stop;
+                out.wall_time_s = clock.elapsed().as_secs_f64();
+                return out;
+            }
+        };
+        out.evaluations += 1;
+        out.records.push(self.record(0.0, &y0, &first));
+        if let Some(stop) = self.check_reference() {
+            out.stop = stop;
+            out.wall_time_s = clock.elapsed().as_secs_f64();
+            return out;
+        }
+        out.stop = match self.settings.integrator {
+            Integrator::Rk4 { dt_s } => self.run_rk4(dt_s, y0, first, &mut out, progress),
+            Integrator::DormandPrince {
+                rtol,
+                atol,
+                max_step_s,
+                output_interval_s,
+            } => self.run_dopri(rtol, atol, max_step_s, output_interval_s, y0, first, &mut out, progress),
+        };
+        out.wall_time_s = clock.elapsed().as_secs_f64();
+        out
+    }
+
+    fn sample_period(&self) -> Option<f64> {
+        match self.settings.control {
+            ControlTiming::Continuous => None,
+            ControlTiming::Sampled { rate_hz } => Some(1.0 / rate_hz),
+        }
+    }
+
+    fn run_rk4(
+        &self,
+        dt: f64,
+        mut y: State,
+        mut cur: Stage,
+        out: &mut RunResult,
+        progress: &mut dyn FnMut(f64),
+    ) -> StopReason {
+        let n_steps = (self.settings.duration_s / dt).round() as usize;
+        let period = self.sample_period();
+        let mut held: Option<ControlOutput> = period.map(|_| cur.ctrl);
+        let mut next_sample = period.unwrap_or(f64::INFINITY);
+        for k in 0..n_steps {
+            let t = k as f64 * dt;
+            if k % 2000 == 0 {
+                progress(t);
+            }
+            let q0 = cur.eval.config;
+            let h = held.as_ref();
+            let k1 = cur.deriv;
+            let res = (|| -> Result<Stage, StopReason> {
+                let s2 = self.stage(t + 0.5 * dt, &(y + k1 * (0.5 * dt)), &q0, h)?;
+                let s3 = self.stage(t + 0.5 * dt, &(y + s2.deriv * (0.5 * dt)), &q0, h)?;
+                let s4 = self.stage(t + dt, &(y + s3.deriv * dt), &q0, h)?;
+                let y1 = y + (k1 + s2.deriv * 2.0 + s3.deriv * 2.0 + s4.deriv) * (dt / 6.0);
+                let t1 = (k + 1) as f64 * dt;
+                // The ZOH sample at the end of this step, if one falls due there.
+                let sample_now = t1 >= next_sample - 1e-9 * dt;
+                let s_new = self.stage(t1, &y1, &s4.eval.config, if sample_now { None } else { h })?;
+                y = y1;
+                Ok(s_new)
+            })();
+            out.evaluations += 4;
+            match res {
+                Ok(s_new) => {
+                    let t1 = (k + 1) as f64 * dt;
+                    if let Some(p) = period
+                        && t1 >= next_sample - 1e-9 * dt
+                    {
+                        held = Some(s_new.ctrl);
+                        while next_sample <= t1 + 1e-9 * dt {
+                            next_sample += p;
+                        }
+                    }
+                    cur = s_new;
+                    out.steps += 1;
+                    if (k + 1) % self.settings.record_every == 0 || k + 1 == n_steps {
+                        out.records.push(self.record(t1, &y, &cur));
+                    }
+                }
+                Err(stop) => return stop,
+            }
+        }
+        StopReason::Completed
+    }
+
+    #[allow(clippy::too_many_arguments, reason = "internal: the integrator's own settings")]
+    fn run_dopri(
+        &self,
+        rtol: f64,
+        atol: f64,
+        max_step: f64,
+        out_dt: f64,
+        mut y: State,
+        mut cur: Stage,
+        out: &mut RunResult,
+        progress: &mut dyn FnMut(f64),
+    ) -> StopReason {
+        const C: [f64; 7] = [0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0];
+        const A: [[f64; 6]; 7] = [
+            [0.0; 6],
+            [0.2, 0.0, 0.0, 0.0, 0.0, 0.0],
+            [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
+            [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
+            [19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0],
+            [9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0],
+            [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0],
+        ];
+        const E: [f64; 7] = [
+            71.0 / 57600.0,
+            0.0,
+            -71.0 / 16695.0,
+            71.0 / 1920.0,
+            -17253.0 / 339200.0,
+            22.0 / 525.0,
+            -1.0 / 40.0,
+        ];
+        let t_end = self.settings.duration_s;
+        let period = self.sample_period();
+        let mut held: Option<ControlOutput> = period.map(|_| cur.ctrl);
+        let mut next_sample = period.unwrap_or(f64::INFINITY);
+        let mut next_out = out_dt;
+        let mut t = 0.0;
+        let mut h = (1e-4f64).min(max_step);
+        let h_min = 1e-12;
+        let mut last_progress = 0.0;
+        while t < t_end - 1e-12 {
+            if t - last_progress > 0.2 {
+                progress(t);
+                last_progress = t;
+            }
+            // Land exactly on the output grid, the control samples and the end.
+            let limit = next_out.min(next_sample).min(t_end);
+            let mut hs = h.min(max_step);
+            let clipped = t + hs >= limit - 1e-12;
+            if clipped {
+                hs = limit - t;
+            }
+            let q0 = cur.eval.config;
+            let hold = held.as_ref();
+            let mut k: [State; 7] = [cur.deriv; 7];
+            let mut last_stage: Option<Stage> = None;
+            let mut failed: Option<StopReason> = None;
+            for i in 1..7 {
+                let mut yi = y;
+                for j in 0..i {
+                    yi += k[j] * (hs * A[i][j]);
+                }
+                let ti = t + C[i] * hs;
+                // The last stage is at the new point: the controller samples there if due.
+                let at_sample = i == 6 && (t + hs) >= next_sample - 1e-12;
+                match self.stage(ti, &yi, &q0, if at_sample { None } else { hold }) {
+                    Ok(s) => {
+                        k[i] = s.deriv;
+                        if i == 6 {
+                            last_stage = Some(s);
+                        }
+                    }
+                    Err(stop) => {
+                        failed = Some(stop);
+                        break;
+                    }
+                }
+            }
+            out.evaluations += 6;
+            let (Some(s_new), None) = (last_stage, failed.clone()) else {
+                // A failed stage: retry smaller; give up below h_min.
+                h = hs * 0.25;
+                out.rejected_steps += 1;
+                if h < h_min {
+                    return failed.unwrap_or(StopReason::StepSizeTooSmall { t_s: t, h_s: h });
+                }
+                continue;
+            };
+            let mut y_new = y;
+            for j in 0..6 {
+                y_new += k[j] * (hs * A[6][j]);
+            }
+            let mut err = 0.0;
+            for c in 0..7 {
+                let mut e = 0.0;
+                for j in 0..7 {
+                    e += E[j] * k[j][c];
+                }
+                let sc = atol + rtol * y[c].abs().max(y_new[c].abs());
+                err += (hs * e / sc).powi(2);
+            }
+            let err = (err / 7.0).sqrt();
+            let factor = if err == 0.0 { 5.0 } else { (0.9 * err.powf(-0.2)).clamp(0.2, 5.0) };
+            if err <= 1.0 {
+                t += hs;
+                y = y_new;
+                cur = s_new;
+                out.steps += 1;
+                if let Some(p) = period
+                    && t >= next_sample - 1e-12
+                {
+                    held = Some(cur.ctrl);
+                    while next_sample <= t + 1e-12 {
+                        next_sample += p;
+                    }
+                }
+                if t >= next_out - 1e-12 || t >= t_end - 1e-12 {
+                    out.records.push(self.record(t, &y, &cur));
+                    while next_out <= t + 1e-12 {
+                        next_out += out_dt;
+                    }
+                }
+                // Do not let a clipped step shrink the controller's idea of a good step.
+                h = if clipped { h.max(hs * factor) } else { hs * factor };
+            } else {
+                out.rejected_steps += 1;
+                h = hs * factor;
+                if h < h_min {
+                    return StopReason::StepSizeTooSmall { t_s: t, h_s: h };
+                }
+            }
+        }
+        StopReason::Completed
+    }
+}

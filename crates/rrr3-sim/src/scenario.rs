@@ -1,0 +1,845 @@
+//! Scenario files (TOML): manipulator, working mode, path, time scaling, controller and
+//! gains, integrator, control rate, duration. Omitted keys take the paper's values
+//! ([`Scenario::paper`]); an unknown key, a wrong type or an out-of-range value is an error
+//! naming the key's dotted path.
+
+use std::path::Path;
+
+use nalgebra::Vector3;
+use rrr3_control::{
+    Controller, FixedOrientation, Gains, MinimumNorm, Primitive, Reference, Segment, Spline,
+    TaskPriority, TimeScaling,
+};
+use rrr3_dynamics::Model;
+use rrr3_geometry::{
+    Body, GeometryError, Manipulator, ManipulatorSpec, Pose, PotentialScale, WorkingMode,
+};
+use serde::{Deserialize, Serialize};
+
+use crate::{ControlTiming, Integrator, RunSettings, SimError, Simulation};
+
+/// A complete scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Scenario {
+    /// A name for titles and summaries.
+    pub name: String,
+    /// The mechanism.
+    pub manipulator: ManipulatorConfig,
+    /// Start state.
+    pub start: StartConfig,
+    /// Reference path and its timing.
+    pub path: PathConfig,
+    /// Control law and gains.
+    pub controller: ControllerConfig,
+    /// Time integration.
+    pub integrator: IntegratorConfig,
+    /// Run length, control rate, stop threshold, recording.
+    pub run: RunConfig,
+    /// Plant parameters differing from the controller's model (robustness studies).
+    pub plant: PlantConfig,
+}
+
+/// The mechanism (SPEC §2). Defaults: the paper's manipulator with the equilateral base.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ManipulatorConfig {
+    /// Base pivots b1, b2, b3, metres.
+    pub base_m: [[f64; 2]; 3],
+    /// Platform side a, metres.
+    pub platform_side_m: f64,
+    /// Active link lengths l_i, metres.
+    pub active_length_m: [f64; 3],
+    /// Passive link lengths r_i, metres.
+    pub passive_length_m: [f64; 3],
+    /// Active link masses, kg.
+    pub active_mass_kg: [f64; 3],
+    /// Active link inertias about their mass centres, kg·m².
+    pub active_inertia_kg_m2: [f64; 3],
+    /// Passive link masses, kg.
+    pub passive_mass_kg: [f64; 3],
+    /// Passive link inertias, kg·m².
+    pub passive_inertia_kg_m2: [f64; 3],
+    /// Platform mass, kg.
+    pub platform_mass_kg: f64,
+    /// Platform inertia about its centroid, kg·m².
+    pub platform_inertia_kg_m2: f64,
+    /// Working mode, e.g. `"+-+"` (SPEC §4).
+    pub working_mode: String,
+}
+
+/// The start state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StartConfig {
+    /// Start orientation α, radians (the paper: 0).
+    pub alpha_rad: f64,
+    /// Start position of the centroid, metres; omitted: the path's start point.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub position_m: Option<[f64; 2]>,
+    /// Start active rates, rad/s (the paper: at rest).
+    pub theta_dot_rad_s: [f64; 3],
+}
+
+/// Kinds of path.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PathKind {
+    /// Full circle(s): `centre_m`, `radius_m`, `start_angle_rad`, `clockwise`, `turns`.
+    Circle,
+    /// Arc: `centre_m`, `radius_m`, `start_angle_rad`, `sweep_rad`.
+    Arc,
+    /// Segment: `from_m`, `to_m`.
+    Line,
+    /// Polyline through `points_m`, each segment rest-to-rest.
+    Polyline,
+    /// C² spline through `points_m`.
+    Spline,
+    /// C² spline through the points of a CSV file `file` (`x_m,y_m` per line).
+    Csv,
+}
+
+/// Kinds of time scaling.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ScalingKind {
+    /// `3u² − 2u³` (the paper).
+    Cubic,
+    /// `10u³ − 15u⁴ + 6u⁵`.
+    Quintic,
+    /// Trapezoidal speed with `accel_fraction`.
+    Trapezoidal,
+    /// Constant speed.
+    Linear,
+}
+
+/// The reference path. Which keys apply depends on `kind`; a key that does not apply is an
+/// error.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PathConfig {
+    /// The kind of path.
+    pub kind: PathKind,
+    /// Centre (circle, arc), metres.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub centre_m: Option<[f64; 2]>,
+    /// Radius (circle, arc), metres.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub radius_m: Option<f64>,
+    /// Angle of the start point seen from the centre (circle, arc), radians.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub start_angle_rad: Option<f64>,
+    /// Direction (circle).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub clockwise: Option<bool>,
+    /// Number of turns (circle).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub turns: Option<f64>,
+    /// Swept angle (arc), radians, negative clockwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sweep_rad: Option<f64>,
+    /// Start point (line), metres.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub from_m: Option<[f64; 2]>,
+    /// End point (line), metres.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub to_m: Option<[f64; 2]>,
+    /// Points (polyline, spline), metres.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub points_m: Option<Vec<[f64; 2]>>,
+    /// CSV file (csv), relative to the scenario file.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
+    /// Time scaling.
+    pub time_scaling: ScalingKind,
+    /// Fraction of the time spent accelerating (trapezoidal), in (0, 0.5].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub accel_fraction: Option<f64>,
+    /// Duration of the motion, seconds; omitted: length / `mean_speed_m_s`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub duration_s: Option<f64>,
+    /// Mean speed, m/s (the paper: 0.2), used when `duration_s` is omitted.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mean_speed_m_s: Option<f64>,
+}
+
+/// Kinds of controller.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ControllerKind {
+    /// The paper's task-priority law with singularity avoidance.
+    Paper,
+    /// Tracking only, minimum-norm (no second task).
+    NoAvoidance,
+    /// Computed-torque tracking of (x, y, α0).
+    FixedOrientation,
+}
+
+/// Scale of the potential.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PotentialKind {
+    /// `P = |det Jηφ|` (the preset; consistent with the paper's figures).
+    Det,
+    /// `P = |S|` (eq. 38 as printed).
+    S,
+}
+
+/// The control law and its gains.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControllerConfig {
+    /// Which law.
+    pub kind: ControllerKind,
+    /// Proportional gain kp, 1/s² (the paper: 1000).
+    pub kp: f64,
+    /// Velocity gain kv, 1/s; omitted: `2√kp`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kv: Option<f64>,
+    /// Avoidance gain k, N·m (the paper: 115).
+    pub k_nm: f64,
+    /// Scale of the potential P.
+    pub potential: PotentialKind,
+    /// Held orientation for `fixed-orientation`, radians; omitted: the start α.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub alpha_ref_rad: Option<f64>,
+}
+
+/// Integrator kinds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum IntegratorKind {
+    /// Fixed-step RK4.
+    Rk4,
+    /// Adaptive Dormand–Prince 5(4).
+    Dopri5,
+}
+
+/// Time integration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct IntegratorConfig {
+    /// Which integrator.
+    pub kind: IntegratorKind,
+    /// RK4 step, seconds.
+    pub dt_s: f64,
+    /// Dormand–Prince relative tolerance.
+    pub rtol: f64,
+    /// Dormand–Prince absolute tolerance.
+    pub atol: f64,
+    /// Dormand–Prince largest step, seconds.
+    pub max_step_s: f64,
+    /// Dormand–Prince output grid, seconds.
+    pub output_interval_s: f64,
+}
+
+/// Run settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RunConfig {
+    /// Simulated time, seconds (the paper: 2.5).
+    pub duration_s: f64,
+    /// Control rate, Hz, with a zero-order hold; 0: continuous (inside every stage).
+    pub control_rate_hz: f64,
+    /// Stop when |S| falls below this.
+    pub s_stop: f64,
+    /// Record every n-th step (RK4).
+    pub record_every: usize,
+}
+
+/// The plant's parameters relative to the controller's model: multipliers on every mass
+/// and inertia (1.0: exact model, the paper's assumption).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlantConfig {
+    /// Multiplier on the platform's mass and inertia (a payload, say).
+    pub platform_mass_scale: f64,
+    /// Multiplier on every link's mass and inertia.
+    pub link_mass_scale: f64,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Self::paper()
+    }
+}
+
+impl Default for ManipulatorConfig {
+    fn default() -> Self {
+        let s = ManipulatorSpec::paper();
+        Self {
+            base_m: s.base_m,
+            platform_side_m: s.platform_side_m,
+            active_length_m: s.active_length_m,
+            passive_length_m: s.passive_length_m,
+            active_mass_kg: s.active_body.map(|b| b.mass_kg),
+            active_inertia_kg_m2: s.active_body.map(|b| b.inertia_kg_m2),
+            passive_mass_kg: s.passive_body.map(|b| b.mass_kg),
+            passive_inertia_kg_m2: s.passive_body.map(|b| b.inertia_kg_m2),
+            platform_mass_kg: s.platform_body.mass_kg,
+            platform_inertia_kg_m2: s.platform_body.inertia_kg_m2,
+            working_mode: WorkingMode::PAPER.to_string(),
+        }
+    }
+}
+
+impl Default for StartConfig {
+    fn default() -> Self {
+        Self {
+            alpha_rad: 0.0,
+            position_m: None,
+            theta_dot_rad_s: [0.0; 3],
+        }
+    }
+}
+
+impl Default for PathConfig {
+    fn default() -> Self {
+        Self {
+            kind: PathKind::Circle,
+            centre_m: Some([0.30, 0.20]),
+            radius_m: Some(0.07),
+            start_angle_rad: Some(std::f64::consts::PI),
+            clockwise: Some(true),
+            turns: Some(1.0),
+            sweep_rad: None,
+            from_m: None,
+            to_m: None,
+            points_m: None,
+            file: None,
+            time_scaling: ScalingKind::Cubic,
+            accel_fraction: None,
+            duration_s: None,
+            mean_speed_m_s: Some(0.2),
+        }
+    }
+}
+
+impl Default for ControllerConfig {
+    fn default() -> Self {
+        Self {
+            kind: ControllerKind::Paper,
+            kp: 1000.0,
+            kv: None,
+            k_nm: 115.0,
+            potential: PotentialKind::Det,
+            alpha_ref_rad: None,
+        }
+    }
+}
+
+impl Default for IntegratorConfig {
+    fn default() -> Self {
+        Self {
+            kind: IntegratorKind::Rk4,
+            dt_s: 1e-4,
+            rtol: 1e-10,
+            atol: 1e-12,
+            max_step_s: 1e-2,
+            output_interval_s: 1e-3,
+        }
+    }
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        Self {
+            duration_s: 2.5,
+            control_rate_hz: 0.0,
+            s_stop: crate::DEFAULT_S_STOP,
+            record_every: 1,
+        }
+    }
+}
+
+impl Default for PlantConfig {
+    fn default() -> Self {
+        Self {
+            platform_mass_scale: 1.0,
+            link_mass_scale: 1.0,
+        }
+    }
+}
+
+fn range_err(key: &str, value: impl std::fmt::Display, allowed: &'static str) -> SimError {
+    SimError::OutOfRange {
+        key: key.to_string(),
+        value: value.to_string(),
+        allowed,
+    }
+}
+
+fn positive(key: &str, v: f64) -> Result<(), SimError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(range_err(key, v, "a finite number > 0"))
+    }
+}
+
+fn finite(key: &str, v: f64) -> Result<(), SimError> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(range_err(key, v, "a finite number"))
+    }
+}
+
+impl Scenario {
+    /// The paper's section-5 scenario (SPEC §8).
+    pub fn paper() -> Self {
+        Self {
+            name: "paper-circle".into(),
+            manipulator: ManipulatorConfig::default(),
+            start: StartConfig::default(),
+            path: PathConfig::default(),
+            controller: ControllerConfig::default(),
+            integrator: IntegratorConfig::default(),
+            run: RunConfig::default(),
+            plant: PlantConfig::default(),
+        }
+    }
+
+    /// Parses TOML text.
+    ///
+    /// # Errors
+    /// [`SimError::Parse`] naming the key path for syntax errors, unknown keys and wrong types;
+    /// the range checks of [`Scenario::validate`] as [`SimError::OutOfRange`].
+    pub fn from_toml(text: &str) -> Result<Self, SimError> {
+        let de = toml::Deserializer::parse(text).map_err(|e| SimError::Parse {
+            key: ".".into(),
+            message: e.message().to_string(),
+        })?;
+        let sc: Scenario = serde_path_to_error::deserialize(de).map_err(|e| SimError::Parse {
+            key: e.path().to_string(),
+            message: e.inner().message().to_string(),
+        })?;
+        sc.validate()?;
+        Ok(sc)
+    }
+
+    /// Reads and parses a TOML file.
+    ///
+    /// # Errors
+    /// [`SimError::Io`] and those of [`Scenario::from_toml`].
+    pub fn from_file(path: &Path) -> Result<Self, SimError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SimError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::from_toml(&text)
+    }
+
+    /// The scenario as TOML (no comments; see [`PAPER_TEMPLATE`] for the commented one).
+    ///
+    /// # Errors
+    /// [`SimError::Serialize`].
+    pub fn to_toml(&self) -> Result<String, SimError> {
+        toml::to_string(self).map_err(|e| SimError::Serialize {
+            what: "scenario TOML",
+            message: e.to_string(),
+        })
+    }
+
+    /// Range checks, each naming the key.
+    ///
+    /// # Errors
+    /// [`SimError::OutOfRange`].
+    pub fn validate(&self) -> Result<(), SimError> {
+        let m = &self.manipulator;
+        for i in 0..3 {
+            for c in 0..2 {
+                finite(&format!("manipulator.base_m[{i}][{c}]"), m.base_m[i][c])?;
+            }
+            positive(&format!("manipulator.active_length_m[{i}]"), m.active_length_m[i])?;
+            positive(&format!("manipulator.passive_length_m[{i}]"), m.passive_length_m[i])?;
+            positive(&format!("manipulator.active_mass_kg[{i}]"), m.active_mass_kg[i])?;
+            positive(&format!("manipulator.active_inertia_kg_m2[{i}]"), m.active_inertia_kg_m2[i])?;
+            positive(&format!("manipulator.passive_mass_kg[{i}]"), m.passive_mass_kg[i])?;
+            positive(&format!("manipulator.passive_inertia_kg_m2[{i}]"), m.passive_inertia_kg_m2[i])?;
+        }
+        positive("manipulator.platform_side_m", m.platform_side_m)?;
+        positive("manipulator.platform_mass_kg", m.platform_mass_kg)?;
+        positive("manipulator.platform_inertia_kg_m2", m.platform_inertia_kg_m2)?;
+        if m.working_mode.parse::<WorkingMode>().is_err() {
+            return Err(range_err(
+                "manipulator.working_mode",
+                format!("{:?}", m.working_mode),
+                "three signs such as \"+-+\" or \"+,-,+\"",
+            ));
+        }
+        finite("start.alpha_rad", self.start.alpha_rad)?;
+        if let Some(p) = self.start.position_m {
+            finite("start.position_m[0]", p[0])?;
+            finite("start.position_m[1]", p[1])?;
+        }
+        for (i, v) in self.start.theta_dot_rad_s.iter().enumerate() {
+            finite(&format!("start.theta_dot_rad_s[{i}]"), *v)?;
+        }
+        self.validate_path()?;
+        let c = &self.controller;
+        positive("controller.kp", c.kp)?;
+        if let Some(kv) = c.kv {
+            positive("controller.kv", kv)?;
+        }
+        if !(c.k_nm.is_finite() && c.k_nm >= 0.0) {
+            return Err(range_err("controller.k_nm", c.k_nm, "a finite number >= 0"));
+        }
+        if let Some(a) = c.alpha_ref_rad {
+            finite("controller.alpha_ref_rad", a)?;
+        }
+        let g = &self.integrator;
+        if !(g.dt_s.is_finite() && g.dt_s > 0.0 && g.dt_s <= 0.01) {
+            return Err(range_err("integrator.dt_s", g.dt_s, "0 < dt_s <= 0.01 s"));
+        }
+        if !(g.rtol > 0.0 && g.rtol < 1.0) {
+            return Err(range_err("integrator.rtol", g.rtol, "0 < rtol < 1"));
+        }
+        if !(g.atol > 0.0 && g.atol.is_finite()) {
+            return Err(range_err("integrator.atol", g.atol, "a finite number > 0"));
+        }
+        positive("integrator.max_step_s", g.max_step_s)?;
+        positive("integrator.output_interval_s", g.output_interval_s)?;
+        let r = &self.run;
+        if !(r.duration_s.is_finite() && r.duration_s > 0.0 && r.duration_s <= 3600.0) {
+            return Err(range_err("run.duration_s", r.duration_s, "0 < duration_s <= 3600 s"));
+        }
+        if !(r.control_rate_hz.is_finite() && r.control_rate_hz >= 0.0) {
+            return Err(range_err(
+                "run.control_rate_hz",
+                r.control_rate_hz,
+                "0 (continuous) or a rate > 0 Hz",
+            ));
+        }
+        if r.control_rate_hz > 0.0 && self.integrator.kind == IntegratorKind::Rk4 {
+            let steps = 1.0 / (r.control_rate_hz * g.dt_s);
+            if (steps - steps.round()).abs() > 1e-6 || steps.round() < 1.0 {
+                return Err(range_err(
+                    "run.control_rate_hz",
+                    r.control_rate_hz,
+                    "a rate whose period is a whole number of integrator.dt_s steps",
+                ));
+            }
+        }
+        if !(r.s_stop.is_finite() && r.s_stop > 0.0 && r.s_stop < 1.0) {
+            return Err(range_err("run.s_stop", r.s_stop, "0 < s_stop < 1"));
+        }
+        if r.record_every == 0 {
+            return Err(range_err("run.record_every", r.record_every, "an integer >= 1"));
+        }
+        positive("plant.platform_mass_scale", self.plant.platform_mass_scale)?;
+        positive("plant.link_mass_scale", self.plant.link_mass_scale)?;
+        Ok(())
+    }
+
+    fn validate_path(&self) -> Result<(), SimError> {
+        let p = &self.path;
+        let needs: &[&str] = match p.kind {
+            PathKind::Circle => &["centre_m", "radius_m"],
+            PathKind::Arc => &["centre_m", "radius_m", "start_angle_rad", "sweep_rad"],
+            PathKind::Line => &["from_m", "to_m"],
+            PathKind::Polyline | PathKind::Spline => &["points_m"],
+            PathKind::Csv => &["file"],
+        };
+        let allowed: &[&str] = match p.kind {
+            PathKind::Circle => &["centre_m", "radius_m", "start_angle_rad", "clockwise", "turns"],
+            PathKind::Arc => &["centre_m", "radius_m", "start_angle_rad", "sweep_rad"],
+            PathKind::Line => &["from_m", "to_m"],
+            PathKind::Polyline | PathKind::Spline => &["points_m"],
+            PathKind::Csv => &["file"],
+        };
+        let present = [
+            ("centre_m", p.centre_m.is_some()),
+            ("radius_m", p.radius_m.is_some()),
+            ("start_angle_rad", p.start_angle_rad.is_some()),
+            ("clockwise", p.clockwise.is_some()),
+            ("turns", p.turns.is_some()),
+            ("sweep_rad", p.sweep_rad.is_some()),
+            ("from_m", p.from_m.is_some()),
+            ("to_m", p.to_m.is_some()),
+            ("points_m", p.points_m.is_some()),
+            ("file", p.file.is_some()),
+        ];
+        for (k, is) in present {
+            if is && !allowed.contains(&k) {
+                return Err(range_err(
+                    &format!("path.{k}"),
+                    "(set)",
+                    "not used by this path kind; remove it",
+                ));
+            }
+            if !is && needs.contains(&k) {
+                return Err(range_err(&format!("path.{k}"), "(missing)", "required by this path kind"));
+            }
+        }
+        if let Some(r) = p.radius_m {
+            positive("path.radius_m", r)?;
+        }
+        if let Some(t) = p.turns {
+            positive("path.turns", t)?;
+        }
+        for (k, v) in [("path.start_angle_rad", p.start_angle_rad), ("path.sweep_rad", p.sweep_rad)] {
+            if let Some(v) = v {
+                finite(k, v)?;
+            }
+        }
+        if let Some(f) = p.accel_fraction
+            && !(f > 0.0 && f <= 0.5)
+        {
+            return Err(range_err("path.accel_fraction", f, "0 < accel_fraction <= 0.5"));
+        }
+        if p.accel_fraction.is_some() && p.time_scaling != ScalingKind::Trapezoidal {
+            return Err(range_err(
+                "path.accel_fraction",
+                "(set)",
+                "used only with time_scaling = \"trapezoidal\"",
+            ));
+        }
+        match (p.duration_s, p.mean_speed_m_s) {
+            (Some(d), _) => positive("path.duration_s", d)?,
+            (None, Some(v)) => positive("path.mean_speed_m_s", v)?,
+            (None, None) => {
+                return Err(range_err(
+                    "path.duration_s",
+                    "(missing)",
+                    "give duration_s or mean_speed_m_s",
+                ));
+            }
+        }
+        if let Some(pts) = &p.points_m {
+            let min = if p.kind == PathKind::Polyline { 2 } else { 2 };
+            if pts.len() < min {
+                return Err(range_err("path.points_m", pts.len(), "at least 2 points"));
+            }
+        }
+        Ok(())
+    }
+
+    /// The manipulator of the scenario.
+    ///
+    /// # Errors
+    /// [`SimError::Geometry`] (e.g. a degenerate base).
+    pub fn manipulator_spec(&self) -> ManipulatorSpec {
+        let m = &self.manipulator;
+        let body = |mass: f64, inertia: f64| Body {
+            mass_kg: mass,
+            inertia_kg_m2: inertia,
+        };
+        ManipulatorSpec {
+            base_m: m.base_m,
+            platform_side_m: m.platform_side_m,
+            active_length_m: m.active_length_m,
+            passive_length_m: m.passive_length_m,
+            active_body: std::array::from_fn(|i| body(m.active_mass_kg[i], m.active_inertia_kg_m2[i])),
+            passive_body: std::array::from_fn(|i| body(m.passive_mass_kg[i], m.passive_inertia_kg_m2[i])),
+            platform_body: body(m.platform_mass_kg, m.platform_inertia_kg_m2),
+        }
+    }
+
+    /// The validated manipulator.
+    ///
+    /// # Errors
+    /// [`SimError::Geometry`].
+    pub fn manipulator(&self) -> Result<Manipulator, SimError> {
+        Ok(Manipulator::new(self.manipulator_spec())?)
+    }
+
+    /// The working mode.
+    ///
+    /// # Errors
+    /// [`SimError::OutOfRange`] for a bad mode string.
+    pub fn working_mode(&self) -> Result<WorkingMode, SimError> {
+        self.manipulator.working_mode.parse().map_err(|_: GeometryError| {
+            range_err(
+                "manipulator.working_mode",
+                format!("{:?}", self.manipulator.working_mode),
+                "three signs such as \"+-+\" or \"+,-,+\"",
+            )
+        })
+    }
+
+    /// The reference trajectory. `base_dir` resolves a relative CSV file.
+    ///
+    /// # Errors
+    /// [`SimError::Control`], [`SimError::Io`].
+    pub fn reference(&self, base_dir: &Path) -> Result<Reference, SimError> {
+        let p = &self.path;
+        let scaling = match p.time_scaling {
+            ScalingKind::Cubic => TimeScaling::Cubic,
+            ScalingKind::Quintic => TimeScaling::Quintic,
+            ScalingKind::Linear => TimeScaling::Linear,
+            ScalingKind::Trapezoidal => TimeScaling::Trapezoidal {
+                accel_fraction: p.accel_fraction.unwrap_or(0.25),
+            },
+        };
+        let speed = p.mean_speed_m_s.unwrap_or(0.2);
+        let one = |path: Primitive| -> Result<Reference, SimError> {
+            let duration_s = p.duration_s.unwrap_or_else(|| path.length() / speed);
+            Ok(Reference::new(vec![Segment {
+                path,
+                scaling,
+                duration_s,
+            }])?)
+        };
+        match p.kind {
+            PathKind::Circle => {
+                let turns = p.turns.unwrap_or(1.0);
+                let dir = if p.clockwise.unwrap_or(true) { -1.0 } else { 1.0 };
+                one(Primitive::Arc {
+                    centre: p.centre_m.unwrap_or_default(),
+                    radius: p.radius_m.unwrap_or_default(),
+                    start_angle: p.start_angle_rad.unwrap_or(std::f64::consts::PI),
+                    sweep: dir * std::f64::consts::TAU * turns,
+                })
+            }
+            PathKind::Arc => one(Primitive::Arc {
+                centre: p.centre_m.unwrap_or_default(),
+                radius: p.radius_m.unwrap_or_default(),
+                start_angle: p.start_angle_rad.unwrap_or_default(),
+                sweep: p.sweep_rad.unwrap_or_default(),
+            }),
+            PathKind::Line => one(Primitive::Line {
+                from: p.from_m.unwrap_or_default(),
+                to: p.to_m.unwrap_or_default(),
+            }),
+            PathKind::Polyline => {
+                let pts = p.points_m.clone().unwrap_or_default();
+                let r = Reference::polyline(&pts, scaling, speed)?;
+                match p.duration_s {
+                    // Stretch the segments to the requested total duration.
+                    Some(d) => {
+                        let total = r.duration_s();
+                        let segs = r
+                            .segments()
+                            .iter()
+                            .map(|s| Segment {
+                                duration_s: s.duration_s * d / total,
+                                ..s.clone()
+                            })
+                            .collect();
+                        Ok(Reference::new(segs)?)
+                    }
+                    None => Ok(r),
+                }
+            }
+            PathKind::Spline => one(Primitive::Spline(Spline::new(
+                p.points_m.as_deref().unwrap_or_default(),
+            )?)),
+            PathKind::Csv => {
+                let file = base_dir.join(p.file.clone().unwrap_or_default());
+                let text = std::fs::read_to_string(&file).map_err(|source| SimError::Io {
+                    path: file.display().to_string(),
+                    source,
+                })?;
+                let pts = Reference::read_csv_points(&text)?;
+                one(Primitive::Spline(Spline::new(&pts)?))
+            }
+        }
+    }
+
+    /// The run settings.
+    pub fn settings(&self) -> RunSettings {
+        let g = &self.integrator;
+        RunSettings {
+            integrator: match g.kind {
+                IntegratorKind::Rk4 => Integrator::Rk4 { dt_s: g.dt_s },
+                IntegratorKind::Dopri5 => Integrator::DormandPrince {
+                    rtol: g.rtol,
+                    atol: g.atol,
+                    max_step_s: g.max_step_s,
+                    output_interval_s: g.output_interval_s,
+                },
+            },
+            duration_s: self.run.duration_s,
+            control: if self.run.control_rate_hz > 0.0 {
+                ControlTiming::Sampled {
+                    rate_hz: self.run.control_rate_hz,
+                }
+            } else {
+                ControlTiming::Continuous
+            },
+            s_stop: self.run.s_stop,
+            record_every: self.run.record_every,
+            potential: self.potential_scale(),
+            branch: rrr3_geometry::BranchOptions::default(),
+        }
+    }
+
+    fn potential_scale(&self) -> PotentialScale {
+        match self.controller.potential {
+            PotentialKind::Det => PotentialScale::DetJEtaPhi,
+            PotentialKind::S => PotentialScale::S,
+        }
+    }
+
+    /// The controller.
+    pub fn controller(&self) -> Box<dyn Controller> {
+        let c = &self.controller;
+        let gains = Gains {
+            kp: c.kp,
+            kv: c.kv.unwrap_or(2.0 * c.kp.sqrt()),
+        };
+        match c.kind {
+            ControllerKind::Paper => Box::new(TaskPriority {
+                gains,
+                k_nm: c.k_nm,
+                scale: self.potential_scale(),
+            }),
+            ControllerKind::NoAvoidance => Box::new(MinimumNorm { gains }),
+            ControllerKind::FixedOrientation => Box::new(FixedOrientation {
+                gains,
+                alpha_ref_rad: c.alpha_ref_rad.unwrap_or(self.start.alpha_rad),
+            }),
+        }
+    }
+
+    /// Builds the simulation. `base_dir` resolves relative files.
+    ///
+    /// # Errors
+    /// Validation errors, an unreachable start pose ([`SimError::Geometry`]), a bad path.
+    pub fn build(&self, base_dir: &Path) -> Result<Simulation, SimError> {
+        self.validate()?;
+        let manip = self.manipulator()?;
+        let mode = self.working_mode()?;
+        let reference = self.reference(base_dir)?;
+        let start_xy = self.start.position_m.unwrap_or_else(|| {
+            let r = reference.at(0.0).r;
+            [r[0], r[1]]
+        });
+        let pose = Pose {
+            x_m: start_xy[0],
+            y_m: start_xy[1],
+            alpha_rad: self.start.alpha_rad,
+        };
+        let fixed_alpha = (self.controller.kind == ControllerKind::FixedOrientation)
+            .then(|| self.controller.alpha_ref_rad.unwrap_or(self.start.alpha_rad));
+        let model = Model::new(manip.clone());
+        let mut sim = Simulation::new(
+            model,
+            self.controller(),
+            reference,
+            mode,
+            pose,
+            Vector3::from(self.start.theta_dot_rad_s),
+            fixed_alpha,
+            self.settings(),
+        )?;
+        let pl = &self.plant;
+        if pl.platform_mass_scale != 1.0 || pl.link_mass_scale != 1.0 {
+            let mut spec = manip.spec().clone();
+            let scale = |b: &mut Body, k: f64| {
+                b.mass_kg *= k;
+                b.inertia_kg_m2 *= k;
+            };
+            spec.active_body.iter_mut().for_each(|b| scale(b, pl.link_mass_scale));
+            spec.passive_body.iter_mut().for_each(|b| scale(b, pl.link_mass_scale));
+            scale(&mut spec.platform_body, pl.platform_mass_scale);
+            sim.plant = Some(Model::new(Manipulator::new(spec)?));
+        }
+        Ok(sim)
+    }
+}
+
+/// The paper's scenario as a commented TOML file (what `rrr3 init` writes). Parsing it gives
+/// [`Scenario::paper`] exactly (tested).
+pub const PAPER_TEMPLATE: &str = include_str!("paper_scenario.toml");
