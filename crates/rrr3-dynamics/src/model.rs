@@ -1,8 +1,8 @@
 //! The 7-coordinate Lagrangian model (eqs. 16–21) and the reduced model (eq. 26).
 
-use nalgebra::{Matrix3, RowVector3, SMatrix, SVector, Vector2, Vector3, Vector4};
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector4};
 use rrr3_geometry::{
-    follow_branch, BranchOptions, Configuration, FkInfo, Manipulator, PotentialScale, Trig,
+    follow_branch, follow_branch_with, BranchOptions, Configuration, FkInfo, Manipulator, PotentialScale, Trig,
 };
 use rrr3_velocity::{BodyId, Kinematics, PointChain, Rates, VelocitySet};
 
@@ -32,9 +32,12 @@ pub struct Model {
     manip: Manipulator,
     bodies: [MassBody; 7],
     centroid: PointChain,
+    /// The leg (0-based) the platform's chain runs through; the other two vertices are the
+    /// cut joints whose forces the multipliers carry.
+    platform_leg: usize,
 }
 
-/// The reduced model `Mθ·θ̈ + Cθ·θ̇ = τ` at one state (eq. 26).
+/// The reduced model `Mθ·θ̈ + Cθ·θ̇ = τ` at one state (eq. 26), with Mθ factored once.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Reduced {
     /// `Mθ = Jqθᵀ·M·Jqθ` (3×3).
@@ -43,9 +46,44 @@ pub struct Reduced {
     pub c_theta_theta_dot: Vector3<f64>,
     /// S at the configuration (carried into errors).
     pub s: f64,
+    /// Lower Cholesky factor of Mθ (valid when `positive_definite`).
+    chol: [f64; 6],
+    positive_definite: bool,
 }
 
 impl Reduced {
+    /// Builds the reduced model and factors Mθ (3×3 Cholesky).
+    #[inline]
+    pub fn new(m_theta: Matrix3<f64>, c_theta_theta_dot: Vector3<f64>, s: f64) -> Self {
+        let a = &m_theta;
+        let d0 = a[(0, 0)];
+        let l00 = d0.sqrt();
+        let l10 = a[(1, 0)] / l00;
+        let l20 = a[(2, 0)] / l00;
+        let d1 = a[(1, 1)] - l10 * l10;
+        let l11 = d1.sqrt();
+        let l21 = (a[(2, 1)] - l20 * l10) / l11;
+        let d2 = a[(2, 2)] - l20 * l20 - l21 * l21;
+        let l22 = d2.sqrt();
+        // Relative pivot floor: Mθ is "not positive definite" once a pivot loses all but
+        // ~1e-14 of the diagonal's magnitude (it blows up like 1/S² near a singularity).
+        let floor = 1e-14 * a[(0, 0)].abs().max(a[(1, 1)].abs()).max(a[(2, 2)].abs());
+        let positive_definite = d0 > floor && d1 > floor && d2 > floor && l22.is_finite();
+        Self {
+            m_theta,
+            c_theta_theta_dot,
+            s,
+            chol: [l00, l10, l11, l20, l21, l22],
+            positive_definite,
+        }
+    }
+
+    /// Whether Mθ is (numerically) positive definite.
+    #[inline]
+    pub fn is_positive_definite(&self) -> bool {
+        self.positive_definite
+    }
+
     /// Forward dynamics `θ̈ = Mθ⁻¹·(τ − Cθ·θ̇)`.
     ///
     /// # Errors
@@ -55,22 +93,27 @@ impl Reduced {
         self.solve(&(tau - self.c_theta_theta_dot))
     }
 
-    /// Solves `Mθ·x = rhs` by Cholesky.
+    /// Solves `Mθ·x = rhs` with the stored Cholesky factor.
     ///
     /// # Errors
     /// [`DynamicsError::Singular`] when Mθ is not positive definite.
     #[inline]
     pub fn solve(&self, rhs: &Vector3<f64>) -> Result<Vector3<f64>, DynamicsError> {
-        match self.m_theta.cholesky() {
-            Some(ch) => {
-                let x = ch.solve(rhs);
-                if x.iter().all(|v| v.is_finite()) {
-                    Ok(x)
-                } else {
-                    Err(DynamicsError::Singular { s_value: self.s })
-                }
-            }
-            None => Err(DynamicsError::Singular { s_value: self.s }),
+        if !self.positive_definite {
+            return Err(DynamicsError::Singular { s_value: self.s });
+        }
+        let [l00, l10, l11, l20, l21, l22] = self.chol;
+        let y0 = rhs[0] / l00;
+        let y1 = (rhs[1] - l10 * y0) / l11;
+        let y2 = (rhs[2] - l20 * y0 - l21 * y1) / l22;
+        let x2 = y2 / l22;
+        let x1 = (y1 - l21 * x2) / l11;
+        let x0 = (y0 - l10 * x1 - l20 * x2) / l00;
+        let x = Vector3::new(x0, x1, x2);
+        if x.iter().all(|v| v.is_finite()) {
+            Ok(x)
+        } else {
+            Err(DynamicsError::Singular { s_value: self.s })
         }
     }
 
@@ -95,8 +138,9 @@ pub struct MultiplierSolution {
     /// `λ = (λ12, λ34)`, newtons: the multipliers of η12 and η34.
     pub lambda: Vector4<f64>,
     /// Force exerted on the platform at each vertex `p1, p2, p3` by the leg attached there,
-    /// newtons, world frame. `f2 = λ12 − λ34`, `f3 = λ34` (the loop-closing joints), and `f1`
-    /// from the platform's Newton equation.
+    /// newtons, world frame. At the two vertices where the platform is cut from its legs (all
+    /// but the leg of [`Model::with_platform_leg`]) `f1 = −λ12`, `f2 = λ12 − λ34`, `f3 = λ34`;
+    /// at the remaining vertex (p1 by default) from the platform's Newton equation.
     pub joint_force_on_platform_n: [[f64; 2]; 3],
 }
 
@@ -130,6 +174,7 @@ impl Model {
             manip,
             bodies,
             centroid,
+            platform_leg: leg.min(2),
         }
     }
 
@@ -221,11 +266,11 @@ impl Model {
         let jq = kin.j_q_theta();
         let mm = self.mass_matrix(&kin.trig);
         let c = self.coriolis_planar(&kin.trig, &rates.q_dot);
-        Reduced {
-            m_theta: jq.transpose() * mm * jq,
-            c_theta_theta_dot: jq.transpose() * (mm * rates.jdot_q_theta_theta_dot + c),
-            s: kin.s,
-        }
+        Reduced::new(
+            jq.transpose() * mm * jq,
+            jq.transpose() * (mm * rates.jdot_q_theta_theta_dot + c),
+            kin.s,
+        )
     }
 
     /// The reduced model (eq. 26) body by body, without forming 7×7 matrices: for each body
@@ -235,47 +280,54 @@ impl Model {
     pub fn reduced(&self, kin: &Kinematics, rates: &Rates) -> Reduced {
         let t = &kin.trig;
         let jpt = &kin.j_phi_theta;
-        let row = |k: usize| -> RowVector3<f64> {
-            if k < 3 {
-                let mut r = RowVector3::zeros();
-                r[k] = 1.0;
-                r
-            } else {
-                jpt.row(k - 3).into_owned()
+        // Rows of Jqθ: unit rows for θ, rows of Jφθ for φ and α.
+        let mut rows = [[0.0; 3]; 7];
+        for k in 0..3 {
+            rows[k][k] = 1.0;
+            for c in 0..3 {
+                rows[3 + k][c] = jpt[(k, c)];
             }
-        };
+        }
+        for c in 0..3 {
+            rows[6][c] = jpt[(3, c)];
+        }
         let qd = &rates.q_dot;
         let bias = &rates.jdot_q_theta_theta_dot;
-        let mut m_theta = Matrix3::zeros();
-        let mut c = Vector3::zeros();
+        let mut mt = [[0.0; 3]; 3];
+        let mut c = [0.0; 3];
         for b in &self.bodies {
-            let mut jx = RowVector3::zeros();
-            let mut jy = RowVector3::zeros();
-            let mut acc = Vector2::<f64>::zeros();
+            let mut jx = [0.0; 3];
+            let mut jy = [0.0; 3];
+            let mut acc = [0.0; 2];
             for term in b.centre.terms() {
                 let v = term.vector(t);
                 let k = term.coord;
-                let r = row(k);
+                let r = &rows[k];
                 // column of Jv for q_k is (−v_y, v_x)
-                jx += r * (-v[1]);
-                jy += r * v[0];
+                for i in 0..3 {
+                    jx[i] -= r[i] * v[1];
+                    jy[i] += r[i] * v[0];
+                }
                 let w2 = qd[k] * qd[k];
                 acc[0] += -v[0] * w2 - v[1] * bias[k];
                 acc[1] += -v[1] * w2 + v[0] * bias[k];
             }
             let m = b.mass_kg;
-            m_theta += (jx.transpose() * jx + jy.transpose() * jy) * m;
-            c += (jx.transpose() * acc[0] + jy.transpose() * acc[1]) * m;
             let k = b.id.angle_index();
-            let rw = row(k);
-            m_theta += rw.transpose() * rw * b.inertia_kg_m2;
-            c += rw.transpose() * (b.inertia_kg_m2 * bias[k]);
+            let rw = &rows[k];
+            let inertia = b.inertia_kg_m2;
+            for i in 0..3 {
+                for j in 0..3 {
+                    mt[i][j] += m * (jx[i] * jx[j] + jy[i] * jy[j]) + inertia * rw[i] * rw[j];
+                }
+                c[i] += m * (jx[i] * acc[0] + jy[i] * acc[1]) + inertia * rw[i] * bias[k];
+            }
         }
-        Reduced {
-            m_theta,
-            c_theta_theta_dot: c,
-            s: kin.s,
-        }
+        Reduced::new(
+            Matrix3::from_fn(|i, j| mt[i][j]),
+            Vector3::from(c),
+            kin.s,
+        )
     }
 
     /// Kinetic energy `½ q̇ᵀ M q̇` from the 7-coordinate model, joules.
@@ -287,6 +339,7 @@ impl Model {
     /// `[M −Jηqᵀ; Jηq 0]·[q̈; λ] = [τ_q − C q̇; −J̇ηq q̇]`, with `τ_q = (τ, 0, 0, 0, 0)`.
     ///
     /// # Errors
+    /// [`DynamicsError::NonFiniteInput`] for a NaN or infinite τ,
     /// [`DynamicsError::Singular`] when the KKT matrix cannot be factored.
     pub fn multipliers(
         &self,
@@ -294,6 +347,9 @@ impl Model {
         rates: &Rates,
         tau: &Vector3<f64>,
     ) -> Result<MultiplierSolution, DynamicsError> {
+        if !tau.iter().all(|v| v.is_finite()) {
+            return Err(DynamicsError::NonFiniteInput { what: "tau" });
+        }
         let t = &kin.trig;
         let mm = self.mass_matrix(t);
         let jq = kin.j_eta_q();
@@ -317,19 +373,25 @@ impl Model {
             .ok_or(DynamicsError::Singular { s_value: kin.s })?;
         let q_ddot = Vector7::from_iterator(x.iter().take(7).copied());
         let lambda = Vector4::new(x[7], x[8], x[9], x[10]);
-        let f2 = [lambda[0] - lambda[2], lambda[1] - lambda[3]];
-        let f3 = [lambda[2], lambda[3]];
-        // Platform: m·a_c = f1 + f2 + f3.
+        // Virtual work λ12·δη12 + λ34·δη34 = Σ_cut f_i·(δp_i(platform) − δp_i(leg i)).
+        let mut f = [
+            [-lambda[0], -lambda[1]],
+            [lambda[0] - lambda[2], lambda[1] - lambda[3]],
+            [lambda[2], lambda[3]],
+        ];
+        // The vertex the platform's chain runs through: m·a_c = f1 + f2 + f3.
+        let j = self.platform_leg;
         let pl = &self.bodies[6];
         let a_c = pl.centre.jacobian(t) * q_ddot + pl.centre.bias(t, &rates.q_dot);
-        let f1 = [
-            pl.mass_kg * a_c[0] - f2[0] - f3[0],
-            pl.mass_kg * a_c[1] - f2[1] - f3[1],
-        ];
+        f[j] = [pl.mass_kg * a_c[0], pl.mass_kg * a_c[1]];
+        for i in (0..3).filter(|&i| i != j) {
+            f[j][0] -= f[i][0];
+            f[j][1] -= f[i][1];
+        }
         Ok(MultiplierSolution {
             q_ddot,
             lambda,
-            joint_force_on_platform_n: [f1, f2, f3],
+            joint_force_on_platform_n: f,
         })
     }
 }
@@ -352,7 +414,8 @@ impl Model {
     /// `theta`, the velocity set at `theta_dot`, and the reduced model. Allocation-free.
     ///
     /// # Errors
-    /// FK failures ([`DynamicsError::Geometry`]) and singularities ([`DynamicsError::Velocity`]).
+    /// [`DynamicsError::NonFiniteInput`] for a NaN or infinite θ or θ̇, FK failures
+    /// ([`DynamicsError::Geometry`]) and singularities ([`DynamicsError::Velocity`]).
     #[inline]
     pub fn evaluate(
         &self,
@@ -362,8 +425,41 @@ impl Model {
         scale: PotentialScale,
         opts: &BranchOptions,
     ) -> Result<StepEval, DynamicsError> {
+        if !theta.iter().all(|v| v.is_finite()) {
+            return Err(DynamicsError::NonFiniteInput { what: "theta" });
+        }
+        if !theta_dot.iter().all(|v| v.is_finite()) {
+            return Err(DynamicsError::NonFiniteInput { what: "theta_dot" });
+        }
         let (config, fk) = follow_branch(&self.manip, prev, theta, opts)?;
         let vel = VelocitySet::new(&self.manip, &self.centroid, &config, theta_dot, scale)?;
+        let reduced = self.reduced(&vel.kin, &vel.rates);
+        Ok(StepEval {
+            config,
+            fk,
+            vel,
+            reduced,
+        })
+    }
+
+    /// As [`Model::evaluate`], predicting FK from an already evaluated configuration `prev`
+    /// (its `Jφθ` is reused; an integrator's stages all start from the step's start).
+    ///
+    /// # Errors
+    /// As [`Model::evaluate`].
+    #[inline]
+    pub fn evaluate_from(
+        &self,
+        prev: &Kinematics,
+        theta: &Vector3<f64>,
+        theta_dot: &Vector3<f64>,
+        scale: PotentialScale,
+        opts: &BranchOptions,
+    ) -> Result<StepEval, DynamicsError> {
+        let (config, trig, fk) =
+            follow_branch_with(&self.manip, &prev.config, prev.predictor(), theta, opts)?;
+        let kin = Kinematics::with_trig(&self.manip, &config, trig, opts.s_threshold)?;
+        let vel = VelocitySet::from_kinematics(&self.manip, &self.centroid, kin, theta_dot, scale)?;
         let reduced = self.reduced(&vel.kin, &vel.rates);
         Ok(StepEval {
             config,

@@ -10,6 +10,9 @@ use crate::GeometryError;
 /// `2π/3`, the angle between consecutive platform edges (eqs. 3–4).
 pub const TWO_PI_3: f64 = 2.0 * std::f64::consts::FRAC_PI_3;
 
+/// `sin(2π/3) = √3/2`.
+pub const SIN_TWO_PI_3: f64 = 0.866_025_403_784_438_6;
+
 /// A platform pose: the centroid `pc = (x, y)` and the orientation `α` of edge p1→p2.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pose {
@@ -71,6 +74,16 @@ impl WorkingMode {
             }
         }
         out
+    }
+
+    /// The working mode from cached cosines and sines: `sign(sin(φ_i − θ_i))`.
+    #[inline]
+    pub fn of_trig(t: &Trig) -> Self {
+        let mut s = [Sign::Plus; 3];
+        for i in 0..3 {
+            s[i] = Sign::of(t.s[3 + i] * t.c[i] - t.c[3 + i] * t.s[i]);
+        }
+        WorkingMode(s)
     }
 
     /// The working mode of a configuration: `sign(sin(φ_i − θ_i))`.
@@ -199,7 +212,8 @@ impl Trig {
     /// `e(α + 2π/3)`, from the cached α by a fixed rotation.
     #[inline]
     pub fn e_alpha_2pi3(&self) -> [f64; 2] {
-        let (s0, c0) = (TWO_PI_3.sin(), TWO_PI_3.cos());
+        // cos(2π/3) = −1/2, sin(2π/3) = √3/2
+        let (s0, c0) = (SIN_TWO_PI_3, -0.5);
         [self.c[6] * c0 - self.s[6] * s0, self.s[6] * c0 + self.c[6] * s0]
     }
 }

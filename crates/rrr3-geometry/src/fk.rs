@@ -395,28 +395,60 @@ pub fn follow_branch(
     opts: &BranchOptions,
 ) -> Result<(Configuration, FkInfo), GeometryError> {
     let mut info = FkInfo::default();
-    let q = follow_rec(m, prev, theta, opts, 0, &mut info)?;
+    let (q, _) = follow_rec(m, prev, None, theta, opts, 0, &mut info)?;
     Ok((q, info))
+}
+
+/// The rate map at a solved configuration, known to the caller, that the branch follower
+/// may use as its predictor instead of recomputing it.
+#[derive(Debug, Clone, Copy)]
+pub struct Predictor<'a> {
+    /// `Jφθ = −Jηφ⁻¹·Jηθ` at the start configuration.
+    pub j_phi_theta: &'a nalgebra::Matrix4x3<f64>,
+    /// S at the start configuration.
+    pub s: f64,
+    /// Working mode at the start configuration.
+    pub mode: WorkingMode,
+}
+
+/// As [`follow_branch`], with the start configuration's `Jφθ` supplied (the hot path: an
+/// integrator evaluates several stages from one step start), and returning the cosines and
+/// sines of the solution so the caller need not recompute them.
+///
+/// # Errors
+/// As [`follow_branch`].
+pub fn follow_branch_with(
+    m: &Manipulator,
+    prev: &Configuration,
+    predictor: Predictor<'_>,
+    theta: &Vector3<f64>,
+    opts: &BranchOptions,
+) -> Result<(Configuration, Trig, FkInfo), GeometryError> {
+    let mut info = FkInfo::default();
+    let (q, t) = follow_rec(m, prev, Some(predictor), theta, opts, 0, &mut info)?;
+    Ok((q, t, info))
 }
 
 fn follow_rec(
     m: &Manipulator,
     prev: &Configuration,
+    predictor: Option<Predictor<'_>>,
     theta: &Vector3<f64>,
     opts: &BranchOptions,
     depth: u32,
     info: &mut FkInfo,
-) -> Result<Configuration, GeometryError> {
-    match follow_once(m, prev, theta, opts, info) {
+) -> Result<(Configuration, Trig), GeometryError> {
+    match follow_once(m, prev, predictor, theta, opts, info) {
         Ok(q) => Ok(q),
         Err(e) => {
             if depth >= opts.max_halvings || matches!(e, GeometryError::Singular { .. }) {
                 return Err(e);
             }
             info.halvings += 1;
-            let mid = (prev.theta + theta) * 0.5;
-            let qm = follow_rec(m, prev, &mid, opts, depth + 1, info)?;
-            follow_rec(m, &qm, theta, opts, depth + 1, info)
+            // θ is an angle: split the shortest way round (θ and θ + 2π are the same joint).
+            let mid = prev.theta + (theta - prev.theta).map(crate::wrap_angle) * 0.5;
+            let (qm, _) = follow_rec(m, prev, predictor, &mid, opts, depth + 1, info)?;
+            follow_rec(m, &qm, None, theta, opts, depth + 1, info)
         }
     }
 }
@@ -425,28 +457,39 @@ fn follow_rec(
 fn follow_once(
     m: &Manipulator,
     prev: &Configuration,
+    predictor: Option<Predictor<'_>>,
     theta: &Vector3<f64>,
     opts: &BranchOptions,
     info: &mut FkInfo,
-) -> Result<Configuration, GeometryError> {
-    let tp = Trig::new(prev);
-    let jp: Matrix4<f64> = j_eta_phi(m, &tp);
-    let s_before = singularity_s(&tp);
-    if s_before.abs() < opts.s_threshold {
+) -> Result<(Configuration, Trig), GeometryError> {
+    let dtheta = (theta - prev.theta).map(crate::wrap_angle);
+    let (dphi, s_before, mode_before) = match predictor {
+        Some(p) => (p.j_phi_theta * dtheta, p.s, p.mode),
+        None => {
+            let tp = Trig::new(prev);
+            let s_before = singularity_s(&tp);
+            let singular = GeometryError::Singular {
+                s_value: s_before,
+                threshold: opts.s_threshold,
+            };
+            if !(s_before.abs() >= opts.s_threshold) {
+                return Err(singular);
+            }
+            let jp: Matrix4<f64> = j_eta_phi(m, &tp);
+            let rhs = j_eta_theta(m, &tp) * dtheta;
+            let Some(x) = jp.lu().solve(&rhs) else {
+                return Err(singular);
+            };
+            (-x, s_before, WorkingMode::of_trig(&tp))
+        }
+    };
+    if !(s_before.abs() >= opts.s_threshold) {
         return Err(GeometryError::Singular {
             s_value: s_before,
             threshold: opts.s_threshold,
         });
     }
-    let dtheta = theta - prev.theta;
-    let rhs = j_eta_theta(m, &tp) * dtheta;
-    let Some(dphi) = jp.lu().solve(&rhs) else {
-        return Err(GeometryError::Singular {
-            s_value: s_before,
-            threshold: opts.s_threshold,
-        });
-    };
-    let predicted: Vector4<f64> = prev.phi_p() - dphi;
+    let predicted: Vector4<f64> = prev.phi_p() + dphi;
     let mut q = Configuration {
         theta: *theta,
         phi: Vector3::new(predicted[0], predicted[1], predicted[2]),
@@ -483,8 +526,7 @@ fn follow_once(
     info.residual_m = r.amax();
     let correction = (q.phi_p() - predicted).amax();
     let s_after = singularity_s(&t);
-    let mode_before = WorkingMode::of(prev);
-    let mode_after = WorkingMode::of(&q);
+    let mode_after = WorkingMode::of_trig(&t);
     let allowed = opts.max_correction_ratio * dphi.amax() + opts.correction_floor_rad;
     if mode_before != mode_after || s_before.signum() != s_after.signum() || correction > allowed {
         return Err(GeometryError::BranchJump {
@@ -495,7 +537,7 @@ fn follow_once(
             correction_rad: correction,
         });
     }
-    Ok(q)
+    Ok((q, t))
 }
 
 #[cfg(test)]

@@ -33,7 +33,7 @@ pub use closure::PotentialScale;
 pub use config::{wrap_angle, Configuration, Pose, Sign, Trig, WorkingMode, TWO_PI_3};
 pub use error::GeometryError;
 pub use fk::{
-    follow_branch, forward_kinematics_all, BranchOptions, FkAllInfo, FkInfo, FkSolution,
+    follow_branch, follow_branch_with, forward_kinematics_all, Predictor, BranchOptions, FkAllInfo, FkInfo, FkSolution,
     SINGULAR_S_THRESHOLD,
 };
 pub use ik::{inverse_kinematics, platform_vertices, REACH_SLACK_M};

@@ -13,7 +13,7 @@ use rrr3_geometry::{
     inverse_kinematics, BranchOptions, Configuration, GeometryError, Pose, PotentialScale,
     WorkingMode,
 };
-use rrr3_velocity::VelocityError;
+use rrr3_velocity::{Kinematics, VelocityError};
 
 /// The integrated state `(θ, θ̇, W)`.
 pub type State = SVector<f64, 7>;
@@ -406,7 +406,7 @@ impl Simulation {
         &self,
         t: f64,
         y: &State,
-        hint: &Configuration,
+        hint: &Kinematics,
         held: Option<&ControlOutput>,
     ) -> Result<Stage, StopReason> {
         if !y.iter().all(|v| v.is_finite()) {
@@ -416,8 +416,8 @@ impl Simulation {
         let theta_dot = Vector3::new(y[3], y[4], y[5]);
         let eval = self
             .model
-            .evaluate(hint, &theta, &theta_dot, self.settings.potential, &self.settings.branch)
-            .map_err(|e| stop_from_dynamics(&e, t, hint, &self.model))?;
+            .evaluate_from(hint, &theta, &theta_dot, self.settings.potential, &self.settings.branch)
+            .map_err(|e| stop_from_dynamics(&e, t, &hint.config, &self.model))?;
         if eval.vel.kin.s.abs() < self.settings.s_stop {
             return Err(StopReason::Singularity {
                 t_s: t,
@@ -530,7 +530,19 @@ impl Simulation {
             evaluations: 0,
         };
         let y0 = self.initial_state();
-        let first = match self.stage(0.0, &y0, &self.start, None) {
+        if let Integrator::Rk4 { dt_s } = self.settings.integrator {
+            let n = (self.settings.duration_s / dt_s / self.settings.record_every as f64) as usize;
+            out.records.reserve(n + 2);
+        }
+        let start_kin = match Kinematics::new(self.model.manipulator(), &self.start) {
+            Ok(k) => k,
+            Err(e) => {
+                out.stop = stop_from_dynamics(&e.into(), 0.0, &self.start, &self.model);
+                out.wall_time_s = clock.elapsed().as_secs_f64();
+                return out;
+            }
+        };
+        let first = match self.stage(0.0, &y0, &start_kin, None) {
             Ok(s) => s,
             Err(stop) => {
                 out.stop = stop;
@@ -582,7 +594,7 @@ impl Simulation {
             if k % 2000 == 0 {
                 progress(t);
             }
-            let q0 = cur.eval.config;
+            let q0 = cur.eval.vel.kin.clone();
             let h = held.as_ref();
             let k1 = cur.deriv;
             let res = (|| -> Result<Stage, StopReason> {
@@ -593,7 +605,7 @@ impl Simulation {
                 let t1 = (k + 1) as f64 * dt;
                 // The ZOH sample at the end of this step, if one falls due there.
                 let sample_now = t1 >= next_sample - 1e-9 * dt;
-                let s_new = self.stage(t1, &y1, &s4.eval.config, if sample_now { None } else { h })?;
+                let s_new = self.stage(t1, &y1, &s4.eval.vel.kin, if sample_now { None } else { h })?;
                 y = y1;
                 Ok(s_new)
             })();
@@ -673,7 +685,7 @@ impl Simulation {
             if clipped {
                 hs = limit - t;
             }
-            let q0 = cur.eval.config;
+            let q0 = cur.eval.vel.kin.clone();
             let hold = held.as_ref();
             let mut k: [State; 7] = [cur.deriv; 7];
             let mut last_stage: Option<Stage> = None;

@@ -62,7 +62,21 @@ impl Kinematics {
         q: &Configuration,
         s_threshold: f64,
     ) -> Result<Self, VelocityError> {
-        let trig = Trig::new(q);
+        Self::with_trig(m, q, Trig::new(q), s_threshold)
+    }
+
+    /// As [`Kinematics::with_threshold`] with the cosines and sines of `q` already known
+    /// (`trig` must be `Trig::new(q)`, e.g. as returned by branch-following FK).
+    ///
+    /// # Errors
+    /// [`VelocityError::Singular`].
+    #[inline]
+    pub fn with_trig(
+        m: &Manipulator,
+        q: &Configuration,
+        trig: Trig,
+        s_threshold: f64,
+    ) -> Result<Self, VelocityError> {
         let s = singularity_s(&trig);
         let singular = VelocityError::Singular {
             s_value: s,
@@ -197,6 +211,16 @@ impl Kinematics {
         closure::type_i_measure(&self.trig)
     }
 
+    /// The predictor that branch-following FK can start from at this configuration.
+    #[inline]
+    pub fn predictor(&self) -> rrr3_geometry::Predictor<'_> {
+        rrr3_geometry::Predictor {
+            j_phi_theta: &self.j_phi_theta,
+            s: self.s,
+            mode: rrr3_geometry::WorkingMode::of_trig(&self.trig),
+        }
+    }
+
     /// Type-II (gain-type) measure `|S|`.
     #[inline]
     pub fn type_ii_measure(&self) -> f64 {
@@ -244,7 +268,18 @@ impl VelocitySet {
         theta_dot: &Vector3<f64>,
         scale: PotentialScale,
     ) -> Result<Self, VelocityError> {
-        let kin = Kinematics::new(m, q)?;
+        Self::from_kinematics(m, centroid, Kinematics::new(m, q)?, theta_dot, scale)
+    }
+
+    /// As [`VelocitySet::new`] from an already factored [`Kinematics`].
+    #[inline]
+    pub fn from_kinematics(
+        m: &Manipulator,
+        centroid: &PointChain,
+        kin: Kinematics,
+        theta_dot: &Vector3<f64>,
+        scale: PotentialScale,
+    ) -> Result<Self, VelocityError> {
         let rates = kin.rates(m, theta_dot);
         let (j1, j1_dot_theta_dot) = kin.point_task(centroid, &rates);
         let dp_dtheta = kin.dp_dtheta(m, scale);
