@@ -7,6 +7,8 @@
 //! | geometry | [`geometry`] | mechanism, IK, loop closure, FK (all modes, branch following), S |
 //! | velocity | [`velocity`] | Jacobians, J̇ terms, point Jacobians, ∂S/∂θ, ∂P/∂θ |
 //! | dynamics | [`dynamics`] | M, C·q̇, reduced model, multipliers and joint forces |
+//! | control | [`control`] | references (paths × time scalings) and the three control laws |
+//! | sim | [`sim`] | RK4 / Dormand–Prince runner, ZOH control, scenarios, CSV/JSON outputs |
 //!
 //! and [`reference`] holds the reference problems (the paper's manipulator, start pose and
 //! circle) that the tests, examples and benches share.
@@ -19,6 +21,8 @@
 pub use rrr3_geometry as geometry;
 pub use rrr3_velocity as velocity;
 pub use rrr3_dynamics as dynamics;
+pub use rrr3_control as control;
+pub use rrr3_sim as sim;
 
 /// Reference problems shared by tests, examples and benches (SPEC §8).
 pub mod reference {

@@ -38,12 +38,14 @@ pub enum TimeScaling {
 }
 
 impl TimeScaling {
-    /// `(σ, σ', σ'')` at `u`, clamped to `[0, 1]` (zero rates outside).
+    /// `(σ, σ', σ'')` at `u`: the polynomial on the closed interval `[0, 1]` (so the
+    /// one-sided acceleration at the start and end is the motion's, not the hold's), held
+    /// at 0 or 1 with zero rates outside.
     pub fn eval(&self, u: f64) -> (f64, f64, f64) {
-        if u <= 0.0 {
+        if u < 0.0 {
             return (0.0, 0.0, 0.0);
         }
-        if u >= 1.0 {
+        if u > 1.0 {
             return (1.0, 0.0, 0.0);
         }
         match *self {
@@ -547,6 +549,12 @@ mod tests {
         assert!((r.duration_s() - 2.0 * std::f64::consts::PI * 0.07 / 0.2).abs() < 1e-15);
         // Holds the end point afterwards.
         assert_eq!(r.at(2.5).v, Vector2::zeros());
+        assert_eq!(r.at(2.5).a, Vector2::zeros());
+        // The start is the motion's own one-sided acceleration (cubic: σ''(0) = 6), not the
+        // hold's zero: an integrator's first stage sits exactly at t = 0.
+        let big_t = r.duration_s();
+        let expected = 0.07 * std::f64::consts::TAU * 6.0 / (big_t * big_t);
+        assert!((s.a.norm() - expected).abs() < 1e-12, "{} vs {expected}", s.a.norm());
     }
 
     #[test]
