@@ -109,6 +109,10 @@ pub struct TaskPriority {
     pub k_nm: f64,
     /// Scale of the potential P.
     pub scale: PotentialScale,
+    /// Null-space damping `c`, 1/s (not in the paper; 0 gives the paper's law). The second
+    /// task's acceleration becomes `Mθ⁻¹(τs − Cθθ̇) − c·θ̇`, so the self-motion that eq. 42
+    /// leaves undamped decays; the tracking task is untouched (it is projected out).
+    pub null_damping_per_s: f64,
 }
 
 impl TaskPriority {
@@ -118,6 +122,7 @@ impl TaskPriority {
             gains: Gains::paper(),
             k_nm: 115.0,
             scale: PotentialScale::DetJEtaPhi,
+            null_damping_per_s: 0.0,
         }
     }
 }
@@ -130,7 +135,7 @@ impl Controller for TaskPriority {
         let (j1, pinv, acc_t, e, ed) = tracking_acceleration(input, &self.gains)?;
         let red = &input.eval.reduced;
         let tau_s = input.eval.vel.dp_dtheta.transpose() * self.k_nm;
-        let acc_s = red.forward(&tau_s)?;
+        let acc_s = red.forward(&tau_s)? - input.theta_dot * self.null_damping_per_s;
         let null = Matrix3::identity() - pinv * j1;
         let theta_ddot = acc_t + null * acc_s;
         Ok(ControlOutput {

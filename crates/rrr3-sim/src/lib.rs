@@ -24,6 +24,7 @@ mod error;
 mod output;
 mod runner;
 mod scenario;
+mod sweep;
 
 pub use error::SimError;
 pub use output::{record_row, write_csv, write_summary, Summary, CSV_COLUMNS};
@@ -31,6 +32,7 @@ pub use runner::{
     ControlTiming, Integrator, Record, RunResult, RunSettings, Simulation, State, StopReason,
     DEFAULT_S_STOP,
 };
+pub use sweep::{sweep, SweepParam, SweepPoint};
 pub use scenario::{
     ControllerConfig, ControllerKind, IntegratorConfig, IntegratorKind, ManipulatorConfig,
     PathConfig, PathKind, PlantConfig, PotentialKind, RunConfig, ScalingKind, Scenario,

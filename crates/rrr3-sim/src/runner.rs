@@ -113,7 +113,21 @@ pub enum StopReason {
         /// Residual, metres.
         residual_m: f64,
     },
-    /// Branch-following FK would have switched assembly or working mode.
+    /// A leg passed a loss-type (type-I) singularity — its links aligned — so the working
+    /// mode changed: the motion left the scenario's working mode.
+    TypeISingularity {
+        /// Time, seconds.
+        t_s: f64,
+        /// The legs (1-based) whose sign of `sin(φ_i − θ_i)` flipped.
+        legs: Vec<usize>,
+        /// Working mode before.
+        modes_before: String,
+        /// Working mode after.
+        modes_after: String,
+        /// Pose at the last configuration before it.
+        pose: Pose,
+    },
+    /// Branch-following FK would have jumped to another assembly mode.
     BranchJump {
         /// Time, seconds.
         t_s: f64,
@@ -157,6 +171,7 @@ impl StopReason {
             StopReason::Completed => "completed",
             StopReason::Singularity { .. } => "singularity",
             StopReason::FkNotConverged { .. } => "fk_not_converged",
+            StopReason::TypeISingularity { .. } => "type_i_singularity",
             StopReason::BranchJump { .. } => "branch_jump",
             StopReason::ReferenceOutOfReach { .. } => "reference_out_of_reach",
             StopReason::TaskSingular { .. } => "task_singular",
@@ -179,6 +194,16 @@ impl StopReason {
                 residual_m,
             } => format!(
                 "forward kinematics did not converge at t = {t_s:.4} s ({iterations} iterations, residual {residual_m:.3e} m)"
+            ),
+            StopReason::TypeISingularity {
+                t_s,
+                legs,
+                modes_before,
+                modes_after,
+                pose,
+            } => format!(
+                "type-I singularity at t = {t_s:.4} s: leg(s) {legs:?} aligned, working mode {modes_before} -> {modes_after}, at (x, y, α) = ({:.4} m, {:.4} m, {:.4} rad)",
+                pose.x_m, pose.y_m, pose.alpha_rad
             ),
             StopReason::BranchJump {
                 t_s,
@@ -318,6 +343,21 @@ fn stop_from_geometry(g: &GeometryError, t_s: f64, last: &Configuration, model: 
                 StopReason::Singularity {
                     t_s,
                     s: if s_before.abs() < s_after.abs() { *s_before } else { *s_after },
+                    pose,
+                }
+            } else if modes_before != modes_after {
+                let legs = modes_before
+                    .chars()
+                    .zip(modes_after.chars())
+                    .enumerate()
+                    .filter(|(_, (a, b))| a != b)
+                    .map(|(i, _)| i + 1)
+                    .collect();
+                StopReason::TypeISingularity {
+                    t_s,
+                    legs,
+                    modes_before: modes_before.clone(),
+                    modes_after: modes_after.clone(),
                     pose,
                 }
             } else {

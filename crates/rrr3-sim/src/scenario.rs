@@ -115,25 +115,31 @@ pub enum ScalingKind {
 
 /// The reference path. Which keys apply depends on `kind`; a key that does not apply is an
 /// error.
+///
+/// Without a `[path]` table the path is the paper's circle. A `[path]` table that is given
+/// does not inherit the circle's geometry (`centre_m`, `radius_m`, `start_angle_rad`,
+/// `clockwise`, `turns`): otherwise a `line` would arrive with a circle's keys set, and a
+/// circle without a radius would silently get the paper's. `time_scaling` and
+/// `mean_speed_m_s` do default to the paper's.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PathConfig {
     /// The kind of path.
     pub kind: PathKind,
     /// Centre (circle, arc), metres.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub centre_m: Option<[f64; 2]>,
     /// Radius (circle, arc), metres.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub radius_m: Option<f64>,
     /// Angle of the start point seen from the centre (circle, arc), radians.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub start_angle_rad: Option<f64>,
     /// Direction (circle).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub clockwise: Option<bool>,
     /// Number of turns (circle).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub turns: Option<f64>,
     /// Swept angle (arc), radians, negative clockwise.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -203,6 +209,8 @@ pub struct ControllerConfig {
     /// Held orientation for `fixed-orientation`, radians; omitted: the start α.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub alpha_ref_rad: Option<f64>,
+    /// Null-space damping for `paper`, 1/s (beyond the paper; 0: the paper's law).
+    pub null_damping_per_s: f64,
 }
 
 /// Integrator kinds.
@@ -324,6 +332,7 @@ impl Default for ControllerConfig {
             k_nm: 115.0,
             potential: PotentialKind::Det,
             alpha_ref_rad: None,
+            null_damping_per_s: 0.0,
         }
     }
 }
@@ -487,6 +496,13 @@ impl Scenario {
         }
         if let Some(a) = c.alpha_ref_rad {
             finite("controller.alpha_ref_rad", a)?;
+        }
+        if !(c.null_damping_per_s.is_finite() && c.null_damping_per_s >= 0.0) {
+            return Err(range_err(
+                "controller.null_damping_per_s",
+                c.null_damping_per_s,
+                "a finite number >= 0 (1/s)",
+            ));
         }
         let g = &self.integrator;
         if !(g.dt_s.is_finite() && g.dt_s > 0.0 && g.dt_s <= 0.01) {
@@ -784,6 +800,7 @@ impl Scenario {
                 gains,
                 k_nm: c.k_nm,
                 scale: self.potential_scale(),
+                null_damping_per_s: c.null_damping_per_s,
             }),
             ControllerKind::NoAvoidance => Box::new(MinimumNorm { gains }),
             ControllerKind::FixedOrientation => Box::new(FixedOrientation {
