@@ -87,9 +87,13 @@ impl Reduced {
     /// Forward dynamics `θ̈ = Mθ⁻¹·(τ − Cθ·θ̇)`.
     ///
     /// # Errors
+    /// [`DynamicsError::NonFiniteInput`] for a NaN or infinite τ,
     /// [`DynamicsError::Singular`] when Mθ is not positive definite (near S = 0).
     #[inline]
     pub fn forward(&self, tau: &Vector3<f64>) -> Result<Vector3<f64>, DynamicsError> {
+        if !tau.iter().all(|v| v.is_finite()) {
+            return Err(DynamicsError::NonFiniteInput { what: "tau" });
+        }
         self.solve(&(tau - self.c_theta_theta_dot))
     }
 
@@ -293,41 +297,55 @@ impl Model {
         }
         let qd = &rates.q_dot;
         let bias = &rates.jdot_q_theta_theta_dot;
-        let mut mt = [[0.0; 3]; 3];
+        // Upper triangle of Mθ: (0,0) (0,1) (0,2) (1,1) (1,2) (2,2).
+        let mut mt = [0.0; 6];
         let mut c = [0.0; 3];
         for b in &self.bodies {
+            let k = b.id.angle_index();
+            let inertia = b.inertia_kg_m2;
+            if let rrr3_velocity::BodyId::Active(i) = b.id {
+                // An active link turns about its fixed pivot with θ_i alone: it adds
+                // m·|c|² + I to Mθ_ii and nothing to Cθθ̇ (its centripetal acceleration is
+                // normal to its Jacobian column).
+                let len = b.centre.terms()[0].length_m;
+                let d = b.mass_kg * len * len + inertia;
+                let idx = [0, 3, 5][i];
+                mt[idx] += d;
+                continue;
+            }
             let mut jx = [0.0; 3];
             let mut jy = [0.0; 3];
             let mut acc = [0.0; 2];
             for term in b.centre.terms() {
                 let v = term.vector(t);
-                let k = term.coord;
-                let r = &rows[k];
+                let kk = term.coord;
+                let r = &rows[kk];
                 // column of Jv for q_k is (−v_y, v_x)
                 for i in 0..3 {
                     jx[i] -= r[i] * v[1];
                     jy[i] += r[i] * v[0];
                 }
-                let w2 = qd[k] * qd[k];
-                acc[0] += -v[0] * w2 - v[1] * bias[k];
-                acc[1] += -v[1] * w2 + v[0] * bias[k];
+                let w2 = qd[kk] * qd[kk];
+                acc[0] += -v[0] * w2 - v[1] * bias[kk];
+                acc[1] += -v[1] * w2 + v[0] * bias[kk];
             }
             let m = b.mass_kg;
-            let k = b.id.angle_index();
             let rw = &rows[k];
-            let inertia = b.inertia_kg_m2;
+            let mut idx = 0;
             for i in 0..3 {
-                for j in 0..3 {
-                    mt[i][j] += m * (jx[i] * jx[j] + jy[i] * jy[j]) + inertia * rw[i] * rw[j];
+                for j in i..3 {
+                    mt[idx] += m * (jx[i] * jx[j] + jy[i] * jy[j]) + inertia * rw[i] * rw[j];
+                    idx += 1;
                 }
                 c[i] += m * (jx[i] * acc[0] + jy[i] * acc[1]) + inertia * rw[i] * bias[k];
             }
         }
-        Reduced::new(
-            Matrix3::from_fn(|i, j| mt[i][j]),
-            Vector3::from(c),
-            kin.s,
-        )
+        let m_theta = Matrix3::new(
+            mt[0], mt[1], mt[2], //
+            mt[1], mt[3], mt[4], //
+            mt[2], mt[4], mt[5],
+        );
+        Reduced::new(m_theta, Vector3::from(c), kin.s)
     }
 
     /// Kinetic energy `½ q̇ᵀ M q̇` from the 7-coordinate model, joules.
@@ -447,7 +465,7 @@ impl Model {
     ///
     /// # Errors
     /// As [`Model::evaluate`].
-    #[inline]
+    #[inline(always)]
     pub fn evaluate_from(
         &self,
         prev: &Kinematics,
@@ -456,11 +474,27 @@ impl Model {
         scale: PotentialScale,
         opts: &BranchOptions,
     ) -> Result<StepEval, DynamicsError> {
+        if !theta.iter().all(|v| v.is_finite()) {
+            return Err(DynamicsError::NonFiniteInput { what: "theta" });
+        }
+        if !theta_dot.iter().all(|v| v.is_finite()) {
+            return Err(DynamicsError::NonFiniteInput { what: "theta_dot" });
+        }
         let (config, trig, fk) =
             follow_branch_with(&self.manip, &prev.config, prev.predictor(), theta, opts)?;
         let kin = Kinematics::with_trig(&self.manip, &config, trig, opts.s_threshold)?;
-        let vel = VelocitySet::from_kinematics(&self.manip, &self.centroid, kin, theta_dot, scale)?;
-        let reduced = self.reduced(&vel.kin, &vel.rates);
+        // Built field by field so the ~0.7 kB Kinematics is moved once, not three times.
+        let rates = kin.rates(&self.manip, theta_dot);
+        let (j1, j1_dot_theta_dot) = kin.point_task(&self.centroid, &rates);
+        let dp_dtheta = kin.dp_dtheta(&self.manip, scale);
+        let reduced = self.reduced(&kin, &rates);
+        let vel = VelocitySet {
+            kin,
+            rates,
+            j1,
+            j1_dot_theta_dot,
+            dp_dtheta,
+        };
         Ok(StepEval {
             config,
             fk,

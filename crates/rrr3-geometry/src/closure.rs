@@ -200,3 +200,116 @@ pub fn type_i_measure(t: &Trig) -> f64 {
         .map(|i| (t.s[3 + i] * t.c[i] - t.c[3 + i] * t.s[i]).abs())
         .fold(f64::INFINITY, f64::min)
 }
+
+/// A closed-form solver for `Jηφ·x = b`, exploiting the sparsity of Jηφ (φ1 appears only in
+/// η12, φ3 only in η34).
+///
+/// With `u_i = e'(φ_i)`, `u_a = e'(α)`, `u_b = e'(α + 2π/3)` the system is
+/// `r1 u1 x1 − r2 u2 x2 + a u_a x4 = b12` and `r2 u2 x2 − r3 u3 x3 + a u_b x4 = b34`.
+/// Crossing the first with `u1` and the second with `u3` removes `x1` and `x3` and leaves a
+/// 2×2 system in `(x2, x4)` whose determinant is `a·r2·S`; `x1`, `x3` follow by projection.
+/// About ten times cheaper than a pivoted 4×4 LU, and exact to rounding.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PassiveSolver {
+    u: [[f64; 2]; 5],
+    r: [f64; 3],
+    a: f64,
+    /// Inverse of the reduced 2×2 matrix, row-major.
+    inv: [f64; 4],
+    /// The singularity function S at the configuration.
+    pub s: f64,
+}
+
+#[inline]
+fn cross(u: [f64; 2], v: [f64; 2]) -> f64 {
+    u[0] * v[1] - u[1] * v[0]
+}
+
+impl PassiveSolver {
+    /// Prepares the solver at a configuration; `None` when `|S| < s_threshold`.
+    #[inline]
+    pub fn new(m: &Manipulator, t: &Trig, s_threshold: f64) -> Option<Self> {
+        let s = singularity_s(t);
+        if !(s.abs() >= s_threshold) {
+            return None;
+        }
+        let u = [
+            perp(t.e(3)),
+            perp(t.e(4)),
+            perp(t.e(5)),
+            perp(t.e(6)),
+            perp(t.e_alpha_2pi3()),
+        ];
+        let (r, a) = ([m.r(0), m.r(1), m.r(2)], m.a());
+        let m00 = -r[1] * cross(u[0], u[1]);
+        let m01 = a * cross(u[0], u[3]);
+        let m10 = r[1] * cross(u[2], u[1]);
+        let m11 = a * cross(u[2], u[4]);
+        let det = m00 * m11 - m01 * m10;
+        if !(det.abs() > 0.0 && det.is_finite()) {
+            return None;
+        }
+        let inv = [m11 / det, -m01 / det, -m10 / det, m00 / det];
+        Some(Self { u, r, a, inv, s })
+    }
+
+    /// Solves `Jηφ·x = b`.
+    #[inline]
+    pub fn solve(&self, b: &Vector4<f64>) -> Vector4<f64> {
+        let [u1, u2, u3, ua, ub] = self.u;
+        let b12 = [b[0], b[1]];
+        let b34 = [b[2], b[3]];
+        let c1 = cross(u1, b12);
+        let c3 = cross(u3, b34);
+        let x2 = self.inv[0] * c1 + self.inv[1] * c3;
+        let x4 = self.inv[2] * c1 + self.inv[3] * c3;
+        let (r, a) = (self.r, self.a);
+        let w1 = [
+            b12[0] + r[1] * u2[0] * x2 - a * ua[0] * x4,
+            b12[1] + r[1] * u2[1] * x2 - a * ua[1] * x4,
+        ];
+        let w3 = [
+            b34[0] - r[1] * u2[0] * x2 - a * ub[0] * x4,
+            b34[1] - r[1] * u2[1] * x2 - a * ub[1] * x4,
+        ];
+        let x1 = (u1[0] * w1[0] + u1[1] * w1[1]) / r[0];
+        let x3 = -(u3[0] * w3[0] + u3[1] * w3[1]) / r[2];
+        Vector4::new(x1, x2, x3, x4)
+    }
+
+    /// Solves `Jηφ·X = B` for three right-hand sides (e.g. `B = Jηθ`).
+    #[inline]
+    pub fn solve3(&self, b: &nalgebra::Matrix4x3<f64>) -> nalgebra::Matrix4x3<f64> {
+        let mut x = nalgebra::Matrix4x3::zeros();
+        for c in 0..3 {
+            let col = self.solve(&b.column(c).into_owned());
+            x.set_column(c, &col);
+        }
+        x
+    }
+}
+
+#[cfg(test)]
+mod solver_tests {
+    use super::*;
+    use crate::{inverse_kinematics, Pose, WorkingMode};
+
+    #[test]
+    fn closed_form_solve_matches_lu() {
+        let m = Manipulator::paper();
+        for (k, mode) in WorkingMode::all().into_iter().enumerate() {
+            let pose = Pose { x_m: 0.23 + 0.01 * k as f64, y_m: 0.2, alpha_rad: 0.1 * k as f64 - 0.3 };
+            let Ok(q) = inverse_kinematics(&m, &pose, mode) else { continue };
+            let t = Trig::new(&q);
+            let j = j_eta_phi(&m, &t);
+            let solver = PassiveSolver::new(&m, &t, 1e-10).unwrap();
+            let b = Vector4::new(0.3, -0.7, 1.1, 0.2);
+            let x = solver.solve(&b);
+            // Residual relative to |J|·|x| + |b|: a backward-stable solve leaves ~1e-16 of it.
+            let res = (j * x - b).amax();
+            assert!(res <= 1e-14 * (j.amax() * x.amax() + b.amax()), "{mode}: {res:e}");
+            let x_lu = j.lu().solve(&b).unwrap();
+            assert!((x - x_lu).amax() <= 1e-11 * x_lu.amax(), "{mode}");
+        }
+    }
+}

@@ -15,9 +15,9 @@
 //! Each real root is polished by Newton on η and kept only if `|η|∞ ≤ 1e-12`.
 
 use faer::Mat;
-use nalgebra::{Matrix4, Vector3, Vector4};
+use nalgebra::{Vector3, Vector4};
 
-use crate::closure::{eta, j_eta_phi, j_eta_theta, singularity_s};
+use crate::closure::{eta, j_eta_theta, singularity_s, PassiveSolver};
 use crate::{Configuration, GeometryError, Manipulator, Trig, WorkingMode};
 
 /// A solution is accepted when the max-norm of η is at most this, metres.
@@ -191,8 +191,8 @@ fn newton_polish(
     let mut r = eta(m, &t);
     let mut it = 0;
     while r.amax() > tol && it < max_iter {
-        let j = j_eta_phi(m, &t);
-        let Some(dx) = j.lu().solve(&r) else { break };
+        let Some(solver) = PassiveSolver::new(m, &t, 0.0) else { break };
+        let dx = solver.solve(&r);
         q = q.with_phi_p(&(q.phi_p() - dx));
         t = Trig::new(&q);
         r = eta(m, &t);
@@ -475,11 +475,10 @@ fn follow_once(
             if !(s_before.abs() >= opts.s_threshold) {
                 return Err(singular);
             }
-            let jp: Matrix4<f64> = j_eta_phi(m, &tp);
-            let rhs = j_eta_theta(m, &tp) * dtheta;
-            let Some(x) = jp.lu().solve(&rhs) else {
+            let Some(solver) = PassiveSolver::new(m, &tp, opts.s_threshold) else {
                 return Err(singular);
             };
+            let x = solver.solve(&(j_eta_theta(m, &tp) * dtheta));
             (-x, s_before, WorkingMode::of_trig(&tp))
         }
     };
@@ -505,13 +504,13 @@ fn follow_once(
                 residual: r.amax(),
             });
         }
-        let j = j_eta_phi(m, &t);
-        let Some(dx) = j.lu().solve(&r) else {
+        let Some(solver) = PassiveSolver::new(m, &t, 0.0) else {
             return Err(GeometryError::NotConverged {
                 iterations: it,
                 residual: r.amax(),
             });
         };
+        let dx = solver.solve(&r);
         let p = q.phi_p() - dx;
         q.phi = Vector3::new(p[0], p[1], p[2]);
         q.alpha = p[3];

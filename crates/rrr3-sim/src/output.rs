@@ -72,8 +72,9 @@ pub fn record_row(r: &Record) -> [f64; 27] {
     ]
 }
 
-/// Writes the records as CSV. Every value written is finite (records are only made from
-/// finite states).
+/// Writes the records as CSV. Every value written is finite: records are only made from
+/// finite states (and a non-finite value, which would be a bug, is written as 0 rather than
+/// as text a CSV reader cannot parse).
 ///
 /// # Errors
 /// [`SimError::Io`].
@@ -85,6 +86,8 @@ pub fn write_csv(path: &Path, records: &[Record]) -> Result<(), SimError> {
     let f = std::fs::File::create(path).map_err(io)?;
     let mut w = std::io::BufWriter::new(f);
     writeln!(w, "{}", CSV_COLUMNS.join(",")).map_err(io)?;
+    // Shortest round-trip representation (ryu): every value reads back bit-exact.
+    let mut buf = ryu::Buffer::new();
     let mut line = String::with_capacity(27 * 24);
     for r in records {
         line.clear();
@@ -92,10 +95,10 @@ pub fn write_csv(path: &Path, records: &[Record]) -> Result<(), SimError> {
             if i > 0 {
                 line.push(',');
             }
-            use std::fmt::Write as _;
-            let _ = write!(line, "{v:.12e}");
+            line.push_str(buf.format_finite(if v.is_finite() { *v } else { 0.0 }));
         }
-        writeln!(w, "{line}").map_err(io)?;
+        line.push('\n');
+        w.write_all(line.as_bytes()).map_err(io)?;
     }
     w.flush().map_err(io)
 }

@@ -413,6 +413,14 @@ impl Simulation {
         let m = self.model.manipulator();
         let dur = self.reference.duration_s().min(self.settings.duration_s);
         let n = 400;
+        // Orientations tried for a free-α controller: 720 values, scanned outward from the
+        // last one that worked (neighbouring path points are usually reachable at the same α).
+        const N_ALPHA: usize = 720;
+        let alpha_of = |j: usize| -std::f64::consts::PI + j as f64 * std::f64::consts::TAU / N_ALPHA as f64;
+        let mut last_ok = ((self.start.alpha + std::f64::consts::PI) / std::f64::consts::TAU
+            * N_ALPHA as f64)
+            .round()
+            .rem_euclid(N_ALPHA as f64) as usize;
         for k in 0..=n {
             let t = dur * k as f64 / n as f64;
             let r = self.reference.at(t).r;
@@ -430,7 +438,16 @@ impl Simulation {
             };
             let ok = match self.fixed_alpha {
                 Some(a) => reachable(a),
-                None => (0..720).any(|j| reachable(-std::f64::consts::PI + j as f64 * std::f64::consts::PI / 360.0)),
+                None => {
+                    let found = (0..N_ALPHA).find_map(|d| {
+                        let j = (last_ok + if d % 2 == 0 { d / 2 } else { N_ALPHA - d.div_ceil(2) }) % N_ALPHA;
+                        reachable(alpha_of(j)).then_some(j)
+                    });
+                    if let Some(j) = found {
+                        last_ok = j;
+                    }
+                    found.is_some()
+                }
             };
             if !ok {
                 return Some(StopReason::ReferenceOutOfReach {
@@ -442,6 +459,36 @@ impl Simulation {
         None
     }
 
+    /// The derivative only (for inner integrator stages, where nothing else is kept).
+    #[inline]
+    fn derivative(
+        &self,
+        t: f64,
+        y: &State,
+        hint: &Kinematics,
+        held: Option<&ControlOutput>,
+    ) -> Result<State, StopReason> {
+        self.stage(t, y, hint, held).map(|s| s.deriv)
+    }
+
+    /// One classical RK4 step of size `h` from `(t, y)` with `k1` known.
+    #[inline]
+    fn rk4_step(
+        &self,
+        t: f64,
+        h: f64,
+        y: &State,
+        k1: &State,
+        q0: &Kinematics,
+        held: Option<&ControlOutput>,
+    ) -> Result<State, StopReason> {
+        let k2 = self.derivative(t + 0.5 * h, &(y + k1 * (0.5 * h)), q0, held)?;
+        let k3 = self.derivative(t + 0.5 * h, &(y + k2 * (0.5 * h)), q0, held)?;
+        let k4 = self.derivative(t + h, &(y + k3 * h), q0, held)?;
+        Ok(y + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0))
+    }
+
+    #[inline(always)]
     fn stage(
         &self,
         t: f64,
@@ -631,43 +678,35 @@ impl Simulation {
         let mut next_sample = period.unwrap_or(f64::INFINITY);
         for k in 0..n_steps {
             let t = k as f64 * dt;
+            let t1 = (k + 1) as f64 * dt;
             if k % 2000 == 0 {
                 progress(t);
             }
-            let q0 = cur.eval.vel.kin.clone();
             let h = held.as_ref();
-            let k1 = cur.deriv;
-            let res = (|| -> Result<Stage, StopReason> {
-                let s2 = self.stage(t + 0.5 * dt, &(y + k1 * (0.5 * dt)), &q0, h)?;
-                let s3 = self.stage(t + 0.5 * dt, &(y + s2.deriv * (0.5 * dt)), &q0, h)?;
-                let s4 = self.stage(t + dt, &(y + s3.deriv * dt), &q0, h)?;
-                let y1 = y + (k1 + s2.deriv * 2.0 + s3.deriv * 2.0 + s4.deriv) * (dt / 6.0);
-                let t1 = (k + 1) as f64 * dt;
-                // The ZOH sample at the end of this step, if one falls due there.
-                let sample_now = t1 >= next_sample - 1e-9 * dt;
-                let s_new = self.stage(t1, &y1, &s4.eval.vel.kin, if sample_now { None } else { h })?;
-                y = y1;
-                Ok(s_new)
-            })();
             out.evaluations += 4;
-            match res {
-                Ok(s_new) => {
-                    let t1 = (k + 1) as f64 * dt;
-                    if let Some(p) = period
-                        && t1 >= next_sample - 1e-9 * dt
-                    {
-                        held = Some(s_new.ctrl);
-                        while next_sample <= t1 + 1e-9 * dt {
-                            next_sample += p;
-                        }
-                    }
-                    cur = s_new;
-                    out.steps += 1;
-                    if (k + 1) % self.settings.record_every == 0 || k + 1 == n_steps {
-                        out.records.push(self.record(t1, &y, &cur));
-                    }
-                }
+            let y1 = match self.rk4_step(t, dt, &y, &cur.deriv, &cur.eval.vel.kin, h) {
+                Ok(v) => v,
                 Err(stop) => return stop,
+            };
+            // The ZOH sample at the end of this step, if one falls due there.
+            let sample_now = period.is_some() && t1 >= next_sample - 1e-9 * dt;
+            let s_new = match self.stage(t1, &y1, &cur.eval.vel.kin, if sample_now { None } else { h }) {
+                Ok(s) => s,
+                Err(stop) => return stop,
+            };
+            y = y1;
+            if let Some(p) = period
+                && sample_now
+            {
+                held = Some(s_new.ctrl);
+                while next_sample <= t1 + 1e-9 * dt {
+                    next_sample += p;
+                }
+            }
+            cur = s_new;
+            out.steps += 1;
+            if (k + 1) % self.settings.record_every == 0 || k + 1 == n_steps {
+                out.records.push(self.record(t1, &y, &cur));
             }
         }
         StopReason::Completed
@@ -725,7 +764,7 @@ impl Simulation {
             if clipped {
                 hs = limit - t;
             }
-            let q0 = cur.eval.vel.kin.clone();
+            let q0 = &cur.eval.vel.kin;
             let hold = held.as_ref();
             let mut k: [State; 7] = [cur.deriv; 7];
             let mut last_stage: Option<Stage> = None;
@@ -738,7 +777,7 @@ impl Simulation {
                 let ti = t + C[i] * hs;
                 // The last stage is at the new point: the controller samples there if due.
                 let at_sample = i == 6 && (t + hs) >= next_sample - 1e-12;
-                match self.stage(ti, &yi, &q0, if at_sample { None } else { hold }) {
+                match self.stage(ti, &yi, q0, if at_sample { None } else { hold }) {
                     Ok(s) => {
                         k[i] = s.deriv;
                         if i == 6 {

@@ -2,9 +2,11 @@
 
 use nalgebra::{
     Matrix2x3, Matrix3, Matrix4, Matrix4x3, RowVector3, RowVector4, SMatrix, SVector, Vector2,
-    Vector3, Vector4, LU, U4,
+    Vector3, Vector4,
 };
-use rrr3_geometry::closure::{self, ds_dphi, j_eta_phi, j_eta_theta, singularity_s};
+use rrr3_geometry::closure::{
+    self, ds_dphi, j_eta_phi, j_eta_theta, singularity_s, PassiveSolver,
+};
 use rrr3_geometry::{Configuration, Manipulator, PotentialScale, Trig};
 
 use crate::{PointChain, VelocityError};
@@ -28,7 +30,7 @@ pub struct Kinematics {
     pub j_phi_theta: Matrix4x3<f64>,
     /// The singularity function S (eq. 37).
     pub s: f64,
-    lu: LU<f64, U4, U4>,
+    solver: PassiveSolver,
 }
 
 /// Rates of the whole mechanism for given active rates θ̇.
@@ -70,7 +72,7 @@ impl Kinematics {
     ///
     /// # Errors
     /// [`VelocityError::Singular`].
-    #[inline]
+    #[inline(always)]
     pub fn with_trig(
         m: &Manipulator,
         q: &Configuration,
@@ -87,10 +89,10 @@ impl Kinematics {
         }
         let j_eta_theta = j_eta_theta(m, &trig);
         let j_eta_phi = j_eta_phi(m, &trig);
-        let lu = j_eta_phi.lu();
-        let Some(x) = lu.solve(&j_eta_theta) else {
+        let Some(solver) = PassiveSolver::new(m, &trig, s_threshold) else {
             return Err(singular);
         };
+        let x = solver.solve3(&j_eta_theta);
         Ok(Self {
             config: *q,
             trig,
@@ -98,7 +100,7 @@ impl Kinematics {
             j_eta_phi,
             j_phi_theta: -x,
             s,
-            lu,
+            solver,
         })
     }
 
@@ -108,11 +110,10 @@ impl Kinematics {
         self.j_eta_phi.determinant()
     }
 
-    /// Solves `Jηφ·x = rhs` with the stored factorisation.
+    /// Solves `Jηφ·x = rhs` (closed form, see [`PassiveSolver`]).
     #[inline]
     pub fn solve_j_eta_phi(&self, rhs: &Vector4<f64>) -> Vector4<f64> {
-        // The factorisation succeeded in the constructor, so it is invertible.
-        self.lu.solve(rhs).unwrap_or_else(Vector4::zeros)
+        self.solver.solve(rhs)
     }
 
     /// `Jηq = [Jηθ Jηφ]` (4×7).
@@ -272,7 +273,7 @@ impl VelocitySet {
     }
 
     /// As [`VelocitySet::new`] from an already factored [`Kinematics`].
-    #[inline]
+    #[inline(always)]
     pub fn from_kinematics(
         m: &Manipulator,
         centroid: &PointChain,
