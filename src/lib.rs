@@ -9,6 +9,7 @@
 //! | dynamics | [`dynamics`] | M, C·q̇, reduced model, multipliers and joint forces |
 //! | control | [`control`] | references (paths × time scalings) and the three control laws |
 //! | sim | [`sim`] | RK4 / Dormand–Prince runner, ZOH control, scenarios, CSV/JSON outputs |
+//! | plot | [`plot`] | run figures (the paper's figs. 2, 4–10), the singularity atlas, GIF animation |
 //!
 //! and [`reference`] holds the reference problems (the paper's manipulator, start pose and
 //! circle) that the tests, examples and benches share.
@@ -23,6 +24,7 @@ pub use rrr3_velocity as velocity;
 pub use rrr3_dynamics as dynamics;
 pub use rrr3_control as control;
 pub use rrr3_sim as sim;
+pub use rrr3_plot as plot;
 
 /// Reference problems shared by tests, examples and benches (SPEC §8).
 pub mod reference {

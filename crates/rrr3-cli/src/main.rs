@@ -1,19 +1,25 @@
-//! The `rrr3` command: `ik`, `fk`, `run`, `init`.
+//! The `rrr3` command: `ik`, `fk`, `run`, `init`, `atlas`, `animate`.
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
-use anyhow::{anyhow, bail, Context, Result};
+use anyhow::{Context, Result, anyhow, bail};
 use clap::{Parser, Subcommand, ValueEnum};
 use nalgebra::Vector3;
+use rrr3_control::Reference;
 use rrr3_geometry::{
-    closure, forward_kinematics_all, inverse_kinematics, Manipulator, Pose, Trig, WorkingMode,
+    Manipulator, Pose, Trig, WorkingMode, closure, forward_kinematics_all, inverse_kinematics,
+};
+use rrr3_plot::{
+    AnimationOptions, AtlasOptions, Formats, RunContext, RunData, RunFigureOptions, Snapshots,
+    atlas::Region, write_animation, write_atlas_modes, write_atlas_path, write_atlas_xy,
+    write_run_figures,
 };
 use rrr3_sim::{
-    write_csv, write_summary, ControllerKind, IntegratorKind, PotentialKind, Scenario, Summary,
-    PAPER_TEMPLATE,
+    ControllerKind, IntegratorKind, PAPER_TEMPLATE, PotentialKind, Scenario, Simulation, Summary,
+    write_csv, write_summary,
 };
 use serde_json::json;
 
@@ -66,8 +72,14 @@ enum Command {
         #[arg(long)]
         config: Option<PathBuf>,
     },
-    /// Run a scenario (default: the paper's circle) and write timeseries.csv and summary.json.
+    /// Run a scenario (default: the paper's circle) and write timeseries.csv, summary.json,
+    /// scenario.toml and the figures (SVG and PNG; see docs/figures.md).
     Run(RunArgs),
+    /// The singularity atlas: S(x, y) at one α and working mode, all eight modes, and |S|
+    /// over (path position, α) with the α the controller took.
+    Atlas(AtlasArgs),
+    /// Animate a run as a GIF: legs, platform, path, trace and the moving S = 0 curve.
+    Animate(AnimateArgs),
     /// Write the paper's scenario as a commented TOML file (`-` for stdout).
     Init {
         /// Where to write it.
@@ -133,6 +145,92 @@ struct RunArgs {
     /// No summary table on stdout.
     #[arg(long)]
     quiet: bool,
+    /// Do not draw the figures.
+    #[arg(long)]
+    no_plots: bool,
+    /// Also run the same scenario without avoidance (controller no-avoidance) into
+    /// OUT/baseline/ and overlay it on the figures.
+    #[arg(long)]
+    compare_baseline: bool,
+    /// Times of the S(x, y) contour snapshots, seconds (default: t = 0 and the run instants
+    /// nearest the paper's five snapshot points).
+    #[arg(long, allow_hyphen_values = true, value_name = "T1,T2,...")]
+    snapshots: Option<String>,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum AtlasWhat {
+    /// S(x, y) at one α in the scenario's (or --mode) working mode.
+    Xy,
+    /// S(x, y) at one α in all eight working modes.
+    Modes,
+    /// |S| over (distance along the path, α) with the controller's α on top.
+    Path,
+}
+
+#[derive(clap::Args)]
+struct AtlasArgs {
+    /// Scenario file (TOML) for the manipulator, working mode and path; default: the paper's.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Output directory.
+    #[arg(long, default_value = "rrr3-atlas")]
+    out: PathBuf,
+    /// Orientation α of the S(x, y) maps, radians (degrees with --deg); default: the
+    /// scenario's start α.
+    #[arg(long, allow_hyphen_values = true)]
+    alpha: Option<f64>,
+    /// --alpha is in degrees.
+    #[arg(long)]
+    deg: bool,
+    /// Working mode, e.g. `+-+`; default: the scenario's.
+    #[arg(long, allow_hyphen_values = true)]
+    mode: Option<String>,
+    /// Grid nodes per side (the eight-mode figure uses at most 200, the path map at most 360).
+    #[arg(long, default_value_t = 400)]
+    resolution: usize,
+    /// Region of the S(x, y) maps `X0,X1,Y0,Y1` in metres; default: the workspace.
+    #[arg(long, allow_hyphen_values = true, value_name = "X0,X1,Y0,Y1")]
+    region: Option<String>,
+    /// Which figures (comma-separated); default: all three.
+    #[arg(long, value_enum, value_delimiter = ',')]
+    what: Vec<AtlasWhat>,
+    /// Take the α the controller took from this run directory (written by `rrr3 run`)
+    /// instead of running the scenario.
+    #[arg(long)]
+    run: Option<PathBuf>,
+    /// Draw the path map without any run's α.
+    #[arg(long)]
+    no_run: bool,
+    /// PNG only (no SVG).
+    #[arg(long)]
+    png_only: bool,
+}
+
+#[derive(clap::Args)]
+struct AnimateArgs {
+    /// A run directory written by `rrr3 run` (timeseries.csv, scenario.toml); without it the
+    /// scenario (--config, default: the paper's) is run first.
+    #[arg(long, conflicts_with = "config")]
+    run: Option<PathBuf>,
+    /// Scenario file (TOML) to run and animate.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// The GIF to write; default: RUN/animation.gif, or rrr3-animation.gif.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Number of frames.
+    #[arg(long, default_value_t = 80)]
+    frames: usize,
+    /// Frame width and height, pixels.
+    #[arg(long, default_value_t = 400)]
+    size: u32,
+    /// Delay between frames, hundredths of a second.
+    #[arg(long, default_value_t = 4)]
+    delay_cs: u16,
+    /// Grid nodes per side for the S = 0 curve.
+    #[arg(long, default_value_t = 150)]
+    resolution: usize,
 }
 
 fn parse_triple(text: &str, what: &str) -> Result<[f64; 3]> {
@@ -153,11 +251,28 @@ fn parse_triple(text: &str, what: &str) -> Result<[f64; 3]> {
     Ok(out)
 }
 
+fn parse_list(text: &str, what: &str) -> Result<Vec<f64>> {
+    let mut out = Vec::new();
+    for p in text.split(',').map(str::trim) {
+        let v: f64 = p
+            .parse()
+            .map_err(|_| anyhow!("{what}: {p:?} is not a number"))?;
+        if !v.is_finite() {
+            bail!("{what}: {p:?} is not finite");
+        }
+        out.push(v);
+    }
+    Ok(out)
+}
+
 fn load_scenario(config: Option<&Path>) -> Result<(Scenario, PathBuf)> {
     match config {
         Some(p) => {
             let sc = Scenario::from_file(p)?;
-            let dir = p.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
+            let dir = p
+                .parent()
+                .map(Path::to_path_buf)
+                .unwrap_or_else(|| PathBuf::from("."));
             Ok((sc, dir))
         }
         None => Ok((Scenario::paper(), PathBuf::from("."))),
@@ -168,7 +283,13 @@ fn angle_out(x: f64, deg: bool) -> f64 {
     if deg { x.to_degrees() } else { x }
 }
 
-fn cmd_ik(pose: &str, modes: Option<&str>, deg: bool, json_out: bool, config: Option<&Path>) -> Result<()> {
+fn cmd_ik(
+    pose: &str,
+    modes: Option<&str>,
+    deg: bool,
+    json_out: bool,
+    config: Option<&Path>,
+) -> Result<()> {
     let (sc, _) = load_scenario(config)?;
     let m = sc.manipulator()?;
     let [x, y, a] = parse_triple(pose, "--pose")?;
@@ -223,7 +344,15 @@ fn cmd_ik(pose: &str, modes: Option<&str>, deg: bool, json_out: bool, config: Op
         );
         println!(
             "{:<5} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>11} {:>12}",
-            "mode", format!("θ1 {u}"), format!("θ2 {u}"), format!("θ3 {u}"), format!("φ1 {u}"), format!("φ2 {u}"), format!("φ3 {u}"), "S", "det Jηφ"
+            "mode",
+            format!("θ1 {u}"),
+            format!("θ2 {u}"),
+            format!("θ3 {u}"),
+            format!("φ1 {u}"),
+            format!("φ2 {u}"),
+            format!("φ3 {u}"),
+            "S",
+            "det Jηφ"
         );
         for (mode, q, s, det, _) in &items {
             println!(
@@ -286,7 +415,16 @@ fn cmd_fk(theta: &str, deg: bool, json_out: bool, config: Option<&Path>) -> Resu
         if !sols.is_empty() {
             println!(
                 "{:>2} {:<5} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>11} {:>9}",
-                "#", "mode", "x m", "y m", format!("α {u}"), format!("φ1 {u}"), format!("φ2 {u}"), format!("φ3 {u}"), "S", "|η|"
+                "#",
+                "mode",
+                "x m",
+                "y m",
+                format!("α {u}"),
+                format!("φ1 {u}"),
+                format!("φ2 {u}"),
+                format!("φ3 {u}"),
+                "S",
+                "|η|"
             );
         }
         for (i, s) in sols.iter().enumerate() {
@@ -351,6 +489,16 @@ fn apply_overrides(sc: &mut Scenario, a: &RunArgs) -> Result<()> {
 fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
     let (mut sc, base) = load_scenario(a.config.as_deref())?;
     apply_overrides(&mut sc, a)?;
+    let snapshots = match &a.snapshots {
+        Some(t) => {
+            let ts = parse_list(t, "--snapshots")?;
+            if let Some(bad) = ts.iter().find(|t| **t < 0.0) {
+                bail!("--snapshots: {bad} is negative; times are seconds from the start");
+            }
+            Snapshots::Times(ts)
+        }
+        None => Snapshots::Paper,
+    };
     let sim = sc.build(&base)?;
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("creating output directory {}", a.out.display()))?;
@@ -378,28 +526,294 @@ fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
     if last > 0.0 {
         eprintln!();
     }
-    let summary = Summary::of(&run);
-    let csv = a.out.join("timeseries.csv");
-    let js = a.out.join("summary.json");
-    write_csv(&csv, &run.records)?;
-    write_summary(&js, &summary, &sc)?;
-    std::fs::write(a.out.join("scenario.toml"), sc.to_toml()?)
-        .with_context(|| format!("writing {}", a.out.join("scenario.toml").display()))?;
+    let summary = write_run_files(&a.out, &sc, &run)?;
     if !a.quiet {
         print_summary(&summary);
     }
     eprintln!(
         "rrr3: wrote {}, {} and scenario.toml ({} records)",
-        csv.display(),
-        js.display(),
+        a.out.join("timeseries.csv").display(),
+        a.out.join("summary.json").display(),
         run.records.len()
     );
+    let baseline = if a.compare_baseline {
+        let mut bsc = sc.clone();
+        bsc.controller.kind = ControllerKind::NoAvoidance;
+        let bsim = bsc.build(&base)?;
+        let brun = bsim.run();
+        let dir = a.out.join("baseline");
+        std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+        let bs = write_run_files(&dir, &bsc, &brun)?;
+        eprintln!(
+            "rrr3: baseline (no-avoidance): {}; written to {}",
+            bs.stop_detail,
+            dir.display()
+        );
+        Some(RunData::from_run(&brun))
+    } else {
+        None
+    };
+    if !a.no_plots {
+        let clock = Instant::now();
+        let data = RunData {
+            status: rrr3_plot::RunStatus::of(&run.stop),
+            records: run.records,
+        };
+        let label = controller_label(&sc);
+        let ctx = sim_context(&sc, &sim, &label);
+        let opts = RunFigureOptions {
+            snapshots,
+            ..RunFigureOptions::paper()
+        };
+        let figs = write_run_figures(&a.out, &ctx, &data, baseline.as_ref(), &opts)?;
+        eprintln!(
+            "rrr3: wrote {} figures (SVG and PNG) into {} in {:.2} s",
+            figs.len(),
+            a.out.display(),
+            clock.elapsed().as_secs_f64()
+        );
+    }
     Ok(if summary.status == "completed" {
         ExitCode::SUCCESS
     } else {
         eprintln!("rrr3: run failed: {}", summary.stop_detail);
         ExitCode::from(1)
     })
+}
+
+/// Writes timeseries.csv, summary.json and scenario.toml of a run into `dir`.
+fn write_run_files(dir: &Path, sc: &Scenario, run: &rrr3_sim::RunResult) -> Result<Summary> {
+    let summary = Summary::of(run);
+    write_csv(&dir.join("timeseries.csv"), &run.records)?;
+    write_summary(&dir.join("summary.json"), &summary, sc)?;
+    std::fs::write(dir.join("scenario.toml"), sc.to_toml()?)
+        .with_context(|| format!("writing {}", dir.join("scenario.toml").display()))?;
+    Ok(summary)
+}
+
+/// How the figures' subtitles name the control law.
+fn controller_label(sc: &Scenario) -> String {
+    let c = &sc.controller;
+    match c.kind {
+        ControllerKind::Paper => format!(
+            "paper controller, k = {} N·m, P = {}",
+            c.k_nm,
+            match c.potential {
+                PotentialKind::Det => "|det Jηφ|",
+                PotentialKind::S => "|S|",
+            }
+        ),
+        ControllerKind::NoAvoidance => "no-avoidance controller".into(),
+        ControllerKind::FixedOrientation => "fixed-orientation controller".into(),
+    }
+}
+
+/// How the figures' legends name a run of this scenario's controller.
+fn run_label(sc: &Scenario) -> &'static str {
+    match sc.controller.kind {
+        ControllerKind::Paper if sc.controller.k_nm > 0.0 => "with avoidance",
+        ControllerKind::Paper => "with avoidance at k = 0",
+        ControllerKind::NoAvoidance => "without avoidance",
+        ControllerKind::FixedOrientation => "at fixed orientation",
+    }
+}
+
+/// The figures' view of a built simulation.
+fn sim_context<'a>(sc: &'a Scenario, sim: &'a Simulation, label: &'a str) -> RunContext<'a> {
+    RunContext {
+        scenario_name: &sc.name,
+        controller: label,
+        run_label: run_label(sc),
+        manipulator: sim.model.manipulator(),
+        mode: sim.mode,
+        reference: &sim.reference,
+        alpha0_rad: sim.start.alpha,
+        duration_s: sc.run.duration_s,
+    }
+}
+
+/// What the atlas and the animation need from a scenario, owned.
+struct ScenarioParts {
+    manipulator: Manipulator,
+    mode: WorkingMode,
+    reference: Reference,
+    label: String,
+}
+
+impl ScenarioParts {
+    fn of(sc: &Scenario, base: &Path) -> Result<Self> {
+        sc.validate()?;
+        Ok(Self {
+            manipulator: sc.manipulator()?,
+            mode: sc.working_mode()?,
+            reference: sc.reference(base)?,
+            label: controller_label(sc),
+        })
+    }
+    fn context<'a>(&'a self, sc: &'a Scenario) -> RunContext<'a> {
+        RunContext {
+            scenario_name: &sc.name,
+            controller: &self.label,
+            run_label: run_label(sc),
+            manipulator: &self.manipulator,
+            mode: self.mode,
+            reference: &self.reference,
+            alpha0_rad: sc.start.alpha_rad,
+            duration_s: sc.run.duration_s,
+        }
+    }
+}
+
+fn cmd_atlas(a: &AtlasArgs) -> Result<()> {
+    let (mut sc, base) = load_scenario(a.config.as_deref())?;
+    if let Some(m) = &a.mode {
+        let mode: WorkingMode = m.parse()?;
+        sc.manipulator.working_mode = mode.to_string();
+    }
+    let parts = ScenarioParts::of(&sc, &base)?;
+    let ctx = parts.context(&sc);
+    let alpha = match a.alpha {
+        Some(v) if a.deg => v.to_radians(),
+        Some(v) => v,
+        None => sc.start.alpha_rad,
+    };
+    if !alpha.is_finite() {
+        bail!("--alpha: {alpha} is not finite");
+    }
+    let region = match &a.region {
+        Some(text) => {
+            let v = parse_list(text, "--region")?;
+            if v.len() != 4 {
+                bail!("--region: expected four numbers X0,X1,Y0,Y1, got {text:?}");
+            }
+            let r = Region {
+                x_min: v[0],
+                x_max: v[1],
+                y_min: v[2],
+                y_max: v[3],
+            };
+            r.validate()?;
+            Some(r)
+        }
+        None => None,
+    };
+    if !(2..=rrr3_plot::atlas::MAX_RESOLUTION).contains(&a.resolution) {
+        bail!(
+            "--resolution: {} is out of range 2 ..= {}",
+            a.resolution,
+            rrr3_plot::atlas::MAX_RESOLUTION
+        );
+    }
+    let formats = if a.png_only {
+        Formats::PNG
+    } else {
+        Formats::BOTH
+    };
+    let what = if a.what.is_empty() {
+        vec![AtlasWhat::Xy, AtlasWhat::Modes, AtlasWhat::Path]
+    } else {
+        a.what.clone()
+    };
+    std::fs::create_dir_all(&a.out)
+        .with_context(|| format!("creating output directory {}", a.out.display()))?;
+    let opts = AtlasOptions {
+        alpha_rad: alpha,
+        resolution: a.resolution,
+        region,
+        formats,
+    };
+    let mut written = Vec::new();
+    if what.contains(&AtlasWhat::Xy) {
+        written.push(write_atlas_xy(&a.out, &ctx, &opts)?);
+    }
+    if what.contains(&AtlasWhat::Modes) {
+        let o = AtlasOptions {
+            resolution: a.resolution.min(200),
+            ..opts
+        };
+        written.push(write_atlas_modes(&a.out, &ctx, &o)?);
+    }
+    if what.contains(&AtlasWhat::Path) {
+        let run = if a.no_run {
+            None
+        } else if let Some(dir) = &a.run {
+            Some(RunData::read_dir(dir)?)
+        } else {
+            let sim = sc.build(&base)?;
+            Some(RunData::from_run(&sim.run()))
+        };
+        written.push(write_atlas_path(
+            &a.out,
+            &ctx,
+            run.as_ref(),
+            None,
+            a.resolution.min(360),
+            formats,
+        )?);
+    }
+    for f in &written {
+        for p in f.svg.iter().chain(f.png.iter()) {
+            println!("{}", p.display());
+        }
+    }
+    eprintln!(
+        "rrr3: wrote {} atlas figure(s) into {}",
+        written.len(),
+        a.out.display()
+    );
+    Ok(())
+}
+
+fn cmd_animate(a: &AnimateArgs) -> Result<()> {
+    let opts = AnimationOptions {
+        size_px: a.size,
+        frames: a.frames,
+        frame_delay_cs: a.delay_cs,
+        contour_resolution: a.resolution,
+    };
+    opts.validate()?;
+    let (sc, base, run) = match &a.run {
+        Some(dir) => {
+            let file = dir.join("scenario.toml");
+            let sc = Scenario::from_file(&file)?;
+            // A relative CSV path in the scenario is resolved from the run directory.
+            (sc, dir.clone(), RunData::read_dir(dir)?)
+        }
+        None => {
+            let (sc, base) = load_scenario(a.config.as_deref())?;
+            let sim = sc.build(&base)?;
+            let run = RunData::from_run(&sim.run());
+            (sc, base, run)
+        }
+    };
+    let parts = ScenarioParts::of(&sc, &base)?;
+    let ctx = parts.context(&sc);
+    let out = match (&a.out, &a.run) {
+        (Some(o), _) => o.clone(),
+        (None, Some(dir)) => dir.join("animation.gif"),
+        (None, None) => PathBuf::from("rrr3-animation.gif"),
+    };
+    let info = write_animation(&out, &ctx, &run, &opts)?;
+    eprintln!(
+        "rrr3: wrote {} ({} frames of {}x{} px, {:.2} MB){}",
+        out.display(),
+        info.frames,
+        info.size_px.0,
+        info.size_px.1,
+        info.bytes as f64 / 1e6,
+        if run.status.failed() {
+            format!(
+                "; the run failed: {}",
+                match &run.status {
+                    rrr3_plot::RunStatus::Failed { detail, .. } => detail.as_str(),
+                    rrr3_plot::RunStatus::Completed => "",
+                }
+            )
+        } else {
+            String::new()
+        }
+    );
+    Ok(())
 }
 
 fn print_summary(s: &Summary) {
@@ -412,7 +826,10 @@ fn print_summary(s: &Summary) {
         s.alpha_min_rad.to_degrees(),
         s.alpha_max_rad.to_degrees()
     );
-    println!("min |S|           {:.4e} at t = {:.4} s", s.s_min_abs, s.t_s_min_abs_s);
+    println!(
+        "min |S|           {:.4e} at t = {:.4} s",
+        s.s_min_abs, s.t_s_min_abs_s
+    );
     println!("max |e|           {:.3e} m", s.e_max_m);
     for j in 0..3 {
         println!(
@@ -424,7 +841,10 @@ fn print_summary(s: &Summary) {
         );
     }
     println!("loop residual     {:.2e} m (max)", s.loop_residual_max);
-    println!("energy residual   {:.2e} J (max |ΔT − ∫τ·θ̇ dt|)", s.energy_residual_j);
+    println!(
+        "energy residual   {:.2e} J (max |ΔT − ∫τ·θ̇ dt|)",
+        s.energy_residual_j
+    );
     println!(
         "steps             {} ({} evaluations) in {:.3} s wall",
         s.steps, s.evaluations, s.wall_time_s
@@ -457,7 +877,8 @@ fn main() -> ExitCode {
             deg,
             json,
             config,
-        } => cmd_ik(pose, modes.as_deref(), *deg, *json, config.as_deref()).map(|()| ExitCode::SUCCESS),
+        } => cmd_ik(pose, modes.as_deref(), *deg, *json, config.as_deref())
+            .map(|()| ExitCode::SUCCESS),
         Command::Fk {
             theta,
             deg,
@@ -465,6 +886,8 @@ fn main() -> ExitCode {
             config,
         } => cmd_fk(theta, *deg, *json, config.as_deref()).map(|()| ExitCode::SUCCESS),
         Command::Run(a) => cmd_run(a),
+        Command::Atlas(a) => cmd_atlas(a).map(|()| ExitCode::SUCCESS),
+        Command::Animate(a) => cmd_animate(a).map(|()| ExitCode::SUCCESS),
         Command::Init { file, force } => cmd_init(file, *force).map(|()| ExitCode::SUCCESS),
     };
     match res {
@@ -473,8 +896,12 @@ fn main() -> ExitCode {
             // One line: the error and its causes.
             let mut msg = e.to_string();
             for c in e.chain().skip(1) {
-                msg.push_str(": ");
-                msg.push_str(&c.to_string());
+                // Errors that print their source (`{path}: {source}`) need it only once.
+                let c = c.to_string();
+                if !msg.contains(&c) {
+                    msg.push_str(": ");
+                    msg.push_str(&c);
+                }
             }
             eprintln!("rrr3: error: {msg}");
             ExitCode::from(2)

@@ -1,0 +1,100 @@
+//! The plotting layer's error type.
+
+use rrr3_control::ControlError;
+use rrr3_geometry::GeometryError;
+use rrr3_sim::SimError;
+use thiserror::Error;
+
+/// Everything that can go wrong while computing an atlas or drawing and writing a figure.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum PlotError {
+    /// A numeric option is out of its allowed range (a resolution, a size, a time).
+    #[error("{what} = {value} is out of range: {allowed}")]
+    OutOfRange {
+        /// Which option.
+        what: &'static str,
+        /// The value given.
+        value: f64,
+        /// The allowed range.
+        allowed: &'static str,
+    },
+    /// A region of the plane is empty or inverted (`x_min >= x_max`, ...).
+    #[error("empty region: x in [{x_min}, {x_max}] m, y in [{y_min}, {y_max}] m")]
+    EmptyRegion {
+        /// Left edge, metres.
+        x_min: f64,
+        /// Right edge, metres.
+        x_max: f64,
+        /// Bottom edge, metres.
+        y_min: f64,
+        /// Top edge, metres.
+        y_max: f64,
+    },
+    /// A run's `timeseries.csv` could not be read as one.
+    #[error("{file}: line {line}: {reason}")]
+    BadCsv {
+        /// The file (or `<text>`).
+        file: String,
+        /// 1-based line number.
+        line: usize,
+        /// What is wrong.
+        reason: &'static str,
+    },
+    /// A run's `timeseries.csv` lacks a column the figures need.
+    #[error("{file}: missing column `{column}`")]
+    MissingColumn {
+        /// The file.
+        file: String,
+        /// The column.
+        column: &'static str,
+    },
+    /// Plotters failed while drawing a figure.
+    #[error("drawing {figure}: {message}")]
+    Draw {
+        /// The figure being drawn.
+        figure: String,
+        /// What the drawing backend said.
+        message: String,
+    },
+    /// The bundled font could not be registered with plotters.
+    #[error("the bundled font {name} could not be loaded")]
+    Font {
+        /// The font file's name.
+        name: &'static str,
+    },
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// Encoding a PNG failed.
+    #[error("encoding PNG: {0}")]
+    Png(#[from] png::EncodingError),
+    /// Encoding a GIF failed.
+    #[error("encoding GIF: {0}")]
+    Gif(#[from] gif::EncodingError),
+    /// From the geometry layer.
+    #[error("geometry: {0}")]
+    Geometry(#[from] GeometryError),
+    /// From the control layer (a bad path).
+    #[error("path: {0}")]
+    Control(#[from] ControlError),
+    /// From the sim layer (a scenario file).
+    #[error(transparent)]
+    Sim(#[from] SimError),
+}
+
+impl PlotError {
+    /// An [`PlotError::Io`] for `path`.
+    pub(crate) fn io(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> PlotError + '_ {
+        move |source| PlotError::Io {
+            path: path.display().to_string(),
+            source,
+        }
+    }
+}

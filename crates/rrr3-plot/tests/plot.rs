@@ -1,0 +1,426 @@
+//! Tests of the plotting layer: atlas values against the geometry crate, contours, and the
+//! files the figures and the animation produce.
+
+use std::path::PathBuf;
+
+use rrr3_geometry::{Manipulator, Pose, WorkingMode};
+use rrr3_plot::atlas::{Grid, Region, SField, atlas_grid, contours, path_alpha_map, s_by_ik};
+use rrr3_plot::{
+    AnimationOptions, AtlasOptions, FigureFile, Formats, PlotError, RunContext, RunData,
+    RunFigureOptions, RunStatus, Snapshots, write_animation, write_atlas_modes, write_atlas_path,
+    write_atlas_xy, write_run_figures,
+};
+use rrr3_sim::{ControllerKind, Scenario};
+
+/// A fresh, empty directory for one test.
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("rrr3-plot-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Width and height from a PNG's IHDR chunk (after checking the signature).
+fn png_size(path: &std::path::Path) -> (u32, u32) {
+    let b = std::fs::read(path).unwrap();
+    assert_eq!(&b[..8], b"\x89PNG\r\n\x1a\n", "{}", path.display());
+    assert_eq!(&b[12..16], b"IHDR");
+    let be = |k: usize| u32::from_be_bytes([b[k], b[k + 1], b[k + 2], b[k + 3]]);
+    (be(16), be(20))
+}
+
+/// The SVG's text, after checking it opens with `<svg` of the stated size and closes.
+fn svg_text(path: &std::path::Path, (w, h): (u32, u32)) -> String {
+    let s = std::fs::read_to_string(path).unwrap();
+    let open = s.find("<svg").expect("an <svg> element");
+    let head = &s[open..s[open..].find('>').unwrap() + open];
+    assert!(head.contains(&format!("width=\"{w}\"")), "{head}");
+    assert!(head.contains(&format!("height=\"{h}\"")), "{head}");
+    assert!(s.trim_end().ends_with("</svg>"));
+    // XML-ish: balanced angle brackets.
+    assert_eq!(s.matches('<').count(), s.matches('>').count());
+    s
+}
+
+fn check_files(f: &FigureFile) -> String {
+    let png = f.png.as_ref().expect("a PNG");
+    assert_eq!(png_size(png), f.size_px, "{}", f.name);
+    let svg = svg_text(f.svg.as_ref().expect("an SVG"), f.size_px);
+    for label in &f.series {
+        // plotters escapes nothing in these labels except XML's own characters
+        let esc = label
+            .replace('&', "&amp;")
+            .replace('<', "&lt;")
+            .replace('>', "&gt;");
+        assert!(
+            svg.contains(&esc),
+            "{}: series {label:?} not in the SVG",
+            f.name
+        );
+    }
+    svg
+}
+
+fn paper_run(kind: ControllerKind) -> (Scenario, RunData) {
+    let mut sc = Scenario::paper();
+    sc.controller.kind = kind;
+    let sim = sc.build(std::path::Path::new(".")).unwrap();
+    let run = sim.run();
+    (sc, RunData::from_run(&run))
+}
+
+struct Parts {
+    m: Manipulator,
+    reference: rrr3_control::Reference,
+}
+
+fn parts(sc: &Scenario) -> Parts {
+    Parts {
+        m: sc.manipulator().unwrap(),
+        reference: sc.reference(std::path::Path::new(".")).unwrap(),
+    }
+}
+
+fn ctx<'a>(sc: &'a Scenario, p: &'a Parts) -> RunContext<'a> {
+    RunContext {
+        scenario_name: &sc.name,
+        controller: "paper controller",
+        run_label: "with avoidance",
+        manipulator: &p.m,
+        mode: sc.working_mode().unwrap(),
+        reference: &p.reference,
+        alpha0_rad: sc.start.alpha_rad,
+        duration_s: sc.run.duration_s,
+    }
+}
+
+fn by_name<'a>(figs: &'a [FigureFile], name: &str) -> &'a FigureFile {
+    figs.iter()
+        .find(|f| f.name == name)
+        .unwrap_or_else(|| panic!("no figure {name}"))
+}
+
+#[test]
+fn atlas_values_equal_s_from_the_geometry_crate_and_unreachable_is_none() {
+    let m = Manipulator::paper();
+    let region = Region::workspace(&m);
+    let mut reachable = 0;
+    let mut unreachable = 0;
+    for mode in WorkingMode::all() {
+        for alpha in [-2.0, -0.7, 0.0, 0.3196, 1.2, 3.0] {
+            let g = atlas_grid(&m, mode, alpha, region, 41, 37).unwrap();
+            for j in 0..g.ny {
+                for i in 0..g.nx {
+                    let pose = Pose {
+                        x_m: g.x(i),
+                        y_m: g.y(j),
+                        alpha_rad: alpha,
+                    };
+                    match (g.get(i, j), s_by_ik(&m, mode, &pose)) {
+                        (Some(a), Some(b)) => {
+                            // Both are closed-form and differ by rounding, amplified near a
+                            // stretched or folded leg where acos has slope 1/sin γ.
+                            let q = rrr3_geometry::inverse_kinematics(&m, &pose, mode).unwrap();
+                            let sin_g = rrr3_geometry::closure::type_i_measure(
+                                &rrr3_geometry::Trig::new(&q),
+                            );
+                            let tol = 64.0 * f64::EPSILON / sin_g.max(1e-6);
+                            assert!(
+                                (a - b).abs() <= tol,
+                                "{mode} {alpha} {i} {j}: {a} vs {b} (tol {tol:e})"
+                            );
+                            reachable += 1;
+                        }
+                        (None, None) => unreachable += 1,
+                        (a, b) => panic!("{mode} α={alpha} ({i}, {j}): atlas {a:?}, IK {b:?}"),
+                    }
+                }
+            }
+        }
+    }
+    assert!(
+        reachable > 1000 && unreachable > 1000,
+        "{reachable} {unreachable}"
+    );
+}
+
+#[test]
+fn the_paper_start_is_reachable_and_far_from_singular_at_alpha_zero() {
+    let m = Manipulator::paper();
+    let s = SField::new(&m, WorkingMode::PAPER, 0.0)
+        .at(0.23, 0.20)
+        .unwrap();
+    let pose = Pose {
+        x_m: 0.23,
+        y_m: 0.20,
+        alpha_rad: 0.0,
+    };
+    assert!((s - s_by_ik(&m, WorkingMode::PAPER, &pose).unwrap()).abs() < 1e-14);
+    // far outside the base: None, not S = 0
+    assert_eq!(SField::new(&m, WorkingMode::PAPER, 0.0).at(2.0, 2.0), None);
+}
+
+#[test]
+fn contours_of_a_plane_are_one_straight_line_and_skip_unreachable_cells() {
+    let region = Region {
+        x_min: 0.0,
+        x_max: 1.0,
+        y_min: 0.0,
+        y_max: 1.0,
+    };
+    let (nx, ny) = (21, 11);
+    let mut g = Grid {
+        region,
+        nx,
+        ny,
+        values: vec![None; nx * ny],
+    };
+    for j in 0..ny {
+        for i in 0..nx {
+            let x = g.x(i);
+            g.values[j * nx + i] = Some(x - 0.33);
+        }
+    }
+    let lines = contours(&g, 0.0);
+    assert_eq!(lines.len(), 1);
+    assert_eq!(lines[0].len(), ny);
+    assert!(lines[0].iter().all(|p| (p.0 - 0.33).abs() < 1e-12));
+    // Knock out the top half: the line stops at the unreachable edge.
+    for j in 6..ny {
+        for i in 0..nx {
+            g.values[j * nx + i] = None;
+        }
+    }
+    let lines = contours(&g, 0.0);
+    assert_eq!(lines.len(), 1);
+    assert!(lines[0].iter().all(|p| p.1 <= g.y(5) + 1e-12));
+}
+
+#[test]
+fn bad_atlas_inputs_are_typed_errors() {
+    let m = Manipulator::paper();
+    let r = Region::workspace(&m);
+    assert!(matches!(
+        atlas_grid(&m, WorkingMode::PAPER, 0.0, r, 1, 10),
+        Err(PlotError::OutOfRange { .. })
+    ));
+    assert!(matches!(
+        atlas_grid(&m, WorkingMode::PAPER, f64::NAN, r, 10, 10),
+        Err(PlotError::OutOfRange { .. })
+    ));
+    let empty = Region {
+        x_min: 1.0,
+        x_max: 0.0,
+        y_min: 0.0,
+        y_max: 1.0,
+    };
+    assert!(matches!(
+        atlas_grid(&m, WorkingMode::PAPER, 0.0, empty, 10, 10),
+        Err(PlotError::EmptyRegion { .. })
+    ));
+    let reference = rrr3_control::Reference::paper_circle();
+    assert!(path_alpha_map(&m, WorkingMode::PAPER, &reference, 10, 10, (1.0, -1.0)).is_err());
+    assert!(matches!(
+        RunData::records_from_csv("t_s,x_m\n0,1\n", "x.csv"),
+        Err(PlotError::MissingColumn { .. })
+    ));
+}
+
+#[test]
+fn csv_written_by_the_sim_reads_back() {
+    let mut sc = Scenario::paper();
+    sc.run.duration_s = 0.05;
+    let run = sc.build(std::path::Path::new(".")).unwrap().run();
+    let dir = scratch("csv");
+    rrr3_sim::write_csv(&dir.join("timeseries.csv"), &run.records).unwrap();
+    let text = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
+    let back = RunData::records_from_csv(&text, "timeseries.csv").unwrap();
+    assert_eq!(back.len(), run.records.len());
+    for (a, b) in back.iter().zip(&run.records) {
+        // written with at least 13 significant digits
+        assert!((a.config.alpha - b.config.alpha).abs() <= 1e-12 * (1.0 + b.config.alpha.abs()));
+        assert!((a.s - b.s).abs() <= 1e-12 * (1.0 + b.s.abs()));
+        assert!((a.tau_s[2] - b.tau_s[2]).abs() <= 1e-12 * (1.0 + b.tau_s[2].abs()));
+    }
+    // Corrupt the first field of the first data row (line 2).
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    lines[1] = format!("abc{}", lines[1]);
+    let bad = lines.join("\n");
+    assert!(matches!(
+        RunData::records_from_csv(&bad, "t"),
+        Err(PlotError::BadCsv { line: 2, .. })
+    ));
+}
+
+#[test]
+fn paper_run_figures_are_written_with_their_series_and_the_baseline_says_it_failed() {
+    let (sc, run) = paper_run(ControllerKind::Paper);
+    let (_, base) = paper_run(ControllerKind::NoAvoidance);
+    assert!(!run.status.failed());
+    assert!(
+        base.status.failed(),
+        "the no-avoidance run should meet a singularity"
+    );
+    let p = parts(&sc);
+    let c = ctx(&sc, &p);
+    let dir = scratch("paper");
+    let figs = write_run_figures(&dir, &c, &run, Some(&base), &RunFigureOptions::paper()).unwrap();
+    // figs. 4-8, six contour snapshots (fig. 2 and the paper's five), the path map
+    assert_eq!(figs.len(), 5 + 6 + 1);
+    for f in &figs {
+        let svg = check_files(f);
+        assert!(
+            svg.contains("paper-circle"),
+            "{}: the title names the scenario",
+            f.name
+        );
+        assert!(!svg.contains("FAILED"), "{}", f.name);
+    }
+    assert_eq!(by_name(&figs, "fig04_path").series.len(), 3);
+    assert_eq!(by_name(&figs, "fig05_errors").series.len(), 2);
+    assert_eq!(
+        by_name(&figs, "fig06_alpha").series.len(),
+        2,
+        "with the baseline overlaid"
+    );
+    assert_eq!(by_name(&figs, "fig07_s").series.len(), 3);
+    assert_eq!(by_name(&figs, "fig08_torques").series.len(), 6);
+    let s06 = std::fs::read_to_string(by_name(&figs, "fig06_alpha").svg.as_ref().unwrap()).unwrap();
+    assert!(
+        s06.contains("without avoidance (stopped at t ="),
+        "the baseline's stop is in the legend"
+    );
+    for name in [
+        "fig02_contours",
+        "fig09a_contours",
+        "fig09b_contours",
+        "fig09c_contours",
+        "fig10a_contours",
+        "fig10b_contours",
+    ] {
+        let f = by_name(&figs, name);
+        assert!(f.series.iter().any(|s| s.starts_with("S = 0")), "{name}");
+        assert!(
+            f.series.iter().any(|s| s.starts_with("unreachable")),
+            "{name}"
+        );
+    }
+    let map = by_name(&figs, "fig_path_alpha_map");
+    assert!(map.series.iter().any(|s| s == "α taken by the controller"));
+
+    // The failed run's own figures: what exists, and FAILED: <reason> in the titles.
+    let bdir = scratch("baseline");
+    let opts = RunFigureOptions {
+        snapshots: Snapshots::Times(vec![0.5, 10.0]),
+        ..RunFigureOptions::paper()
+    };
+    let bfigs = write_run_figures(&bdir, &c, &base, None, &opts).unwrap();
+    assert_eq!(bfigs.len(), 5 + 2 + 1);
+    for f in &bfigs {
+        let svg = check_files(f);
+        assert!(svg.contains("FAILED: singularity"), "{}", f.name);
+    }
+    assert_eq!(by_name(&bfigs, "fig06_alpha").series.len(), 1);
+    assert!(
+        by_name(&bfigs, "contours_t10.000s").png.is_some(),
+        "a snapshot past the end shows the last record"
+    );
+}
+
+#[test]
+fn an_empty_failed_run_still_renders_and_says_so() {
+    let sc = Scenario::paper();
+    let p = parts(&sc);
+    let c = ctx(&sc, &p);
+    let run = RunData {
+        records: vec![],
+        status: RunStatus::Failed {
+            reason: "reference_out_of_reach".into(),
+            detail: "reference out of reach at t = 0".into(),
+        },
+    };
+    let dir = scratch("empty");
+    let figs = write_run_figures(&dir, &c, &run, None, &RunFigureOptions::paper()).unwrap();
+    assert_eq!(
+        figs.len(),
+        5 + 1 + 1,
+        "figs. 4-8, fig. 2 at α0, the path map"
+    );
+    for f in &figs {
+        let svg = check_files(f);
+        assert!(svg.contains("FAILED: reference_out_of_reach"), "{}", f.name);
+    }
+    let svg = std::fs::read_to_string(by_name(&figs, "fig06_alpha").svg.as_ref().unwrap()).unwrap();
+    assert!(svg.contains("no records"));
+    let gif = dir.join("a.gif");
+    let info = write_animation(
+        &gif,
+        &c,
+        &run,
+        &AnimationOptions {
+            size_px: 120,
+            frames: 4,
+            ..AnimationOptions::readme()
+        },
+    )
+    .unwrap();
+    assert_eq!(info.frames, 1);
+}
+
+#[test]
+fn atlas_figures_and_a_small_animation_are_valid_files() {
+    let mut sc = Scenario::paper();
+    sc.run.duration_s = 0.3;
+    let p = parts(&sc);
+    let c = ctx(&sc, &p);
+    let dir = scratch("atlas");
+    let opts = AtlasOptions {
+        alpha_rad: 0.3,
+        resolution: 60,
+        region: None,
+        formats: Formats::BOTH,
+    };
+    let xy = write_atlas_xy(&dir, &c, &opts).unwrap();
+    check_files(&xy);
+    assert_eq!(xy.series.len(), 3);
+    let modes = write_atlas_modes(&dir, &c, &opts).unwrap();
+    check_files(&modes);
+    assert_eq!(modes.series.len(), 8);
+    let run = RunData::from_run(&sc.build(std::path::Path::new(".")).unwrap().run());
+    let path = write_atlas_path(&dir, &c, Some(&run), None, 50, Formats::PNG).unwrap();
+    assert!(path.svg.is_none());
+    assert_eq!(png_size(path.png.as_ref().unwrap()), path.size_px);
+    let bad = AtlasOptions {
+        region: Some(Region {
+            x_min: 0.0,
+            x_max: 0.0,
+            y_min: 0.0,
+            y_max: 1.0,
+        }),
+        ..opts
+    };
+    assert!(matches!(
+        write_atlas_xy(&dir, &c, &bad),
+        Err(PlotError::EmptyRegion { .. })
+    ));
+
+    let gif = dir.join("run.gif");
+    let o = AnimationOptions {
+        size_px: 160,
+        frames: 6,
+        frame_delay_cs: 5,
+        contour_resolution: 40,
+    };
+    let info = write_animation(&gif, &c, &run, &o).unwrap();
+    let b = std::fs::read(&gif).unwrap();
+    assert_eq!(&b[..6], b"GIF89a");
+    assert_eq!(u16::from_le_bytes([b[6], b[7]]), 160);
+    assert_eq!(u16::from_le_bytes([b[8], b[9]]), 160);
+    assert_eq!(info.frames, 6);
+    assert_eq!(info.bytes, b.len() as u64);
+    let bad = AnimationOptions { frames: 0, ..o };
+    assert!(matches!(
+        write_animation(&gif, &c, &run, &bad),
+        Err(PlotError::OutOfRange { .. })
+    ));
+}
