@@ -76,12 +76,25 @@ fn tracking_terms(input: &ControlInput<'_>) -> (Vector2<f64>, Vector2<f64>) {
     (e, ed)
 }
 
-/// `J1# = J1ᵀ (J1 J1ᵀ)⁻¹` (Moore–Penrose) and `h1` of eq. 34.
+/// The tracking task's pieces (eq. 34).
+struct Tracking {
+    /// `J1`.
+    j1: Matrix2x3<f64>,
+    /// `J1# = J1ᵀ (J1 J1ᵀ)⁻¹`.
+    pinv: nalgebra::Matrix3x2<f64>,
+    /// `θ̈t = J1#·h1`.
+    acc: Vector3<f64>,
+    /// `e`.
+    e: Vector2<f64>,
+    /// `ė`.
+    ed: Vector2<f64>,
+}
+
+/// `J1# = J1ᵀ (J1 J1ᵀ)⁻¹` (Moore–Penrose) and `θ̈t = J1#·h1` of eq. 34.
 fn tracking_acceleration(
     input: &ControlInput<'_>,
     gains: &Gains,
-) -> Result<(Matrix2x3<f64>, nalgebra::Matrix3x2<f64>, Vector3<f64>, Vector2<f64>, Vector2<f64>), ControlError>
-{
+) -> Result<Tracking, ControlError> {
     let j1 = input.eval.vel.j1;
     let (e, ed) = tracking_terms(input);
     let h1 = input.reference.a - ed * gains.kv - e * gains.kp - input.eval.vel.j1_dot_theta_dot;
@@ -96,7 +109,13 @@ fn tracking_acceleration(
             s_value: input.eval.vel.kin.s,
         })?;
     let pinv = j1.transpose() * inv;
-    Ok((j1, pinv, pinv * h1, e, ed))
+    Ok(Tracking {
+        j1,
+        pinv,
+        acc: pinv * h1,
+        e,
+        ed,
+    })
 }
 
 /// The paper's task-priority law with singularity avoidance (eqs. 34, 39, 41, 42) and
@@ -132,7 +151,13 @@ impl Controller for TaskPriority {
         "paper"
     }
     fn compute(&self, input: &ControlInput<'_>) -> Result<ControlOutput, ControlError> {
-        let (j1, pinv, acc_t, e, ed) = tracking_acceleration(input, &self.gains)?;
+        let Tracking {
+            j1,
+            pinv,
+            acc: acc_t,
+            e,
+            ed,
+        } = tracking_acceleration(input, &self.gains)?;
         let red = &input.eval.reduced;
         let tau_s = input.eval.vel.dp_dtheta.transpose() * self.k_nm;
         let acc_s = red.forward(&tau_s)? - input.theta_dot * self.null_damping_per_s;
@@ -162,7 +187,9 @@ impl Controller for MinimumNorm {
         "no-avoidance"
     }
     fn compute(&self, input: &ControlInput<'_>) -> Result<ControlOutput, ControlError> {
-        let (_, _, acc_t, e, ed) = tracking_acceleration(input, &self.gains)?;
+        let Tracking {
+            acc: acc_t, e, ed, ..
+        } = tracking_acceleration(input, &self.gains)?;
         Ok(ControlOutput {
             tau: input.eval.reduced.inverse(&acc_t),
             tau_s: Vector3::zeros(),

@@ -430,10 +430,11 @@ impl Reference {
 
     /// `r1d`, `ṙ1d`, `r̈1d` at time `t` (clamped to the start before 0 and the end after).
     pub fn at(&self, t: f64) -> RefPoint {
-        let k = match self.starts.iter().rposition(|&s| s <= t) {
-            Some(k) => k,
-            None => 0,
-        };
+        let k = self
+            .starts
+            .iter()
+            .rposition(|&s| s <= t)
+            .unwrap_or_default();
         let seg = &self.segments[k];
         let big_t = seg.duration_s;
         let u = (t - self.starts[k]) / big_t;
@@ -444,7 +445,10 @@ impl Reference {
         RefPoint {
             r: Vector2::new(p[0], p[1]),
             v: Vector2::new(dp[0] * sd, dp[1] * sd),
-            a: Vector2::new(ddp[0] * sd * sd + dp[0] * sdd, ddp[1] * sd * sd + dp[1] * sdd),
+            a: Vector2::new(
+                ddp[0] * sd * sd + dp[0] * sdd,
+                ddp[1] * sd * sd + dp[1] * sdd,
+            ),
         }
     }
 
@@ -496,8 +500,16 @@ mod tests {
         let (a, b, c) = (r.at(t - h), r.at(t), r.at(t + h));
         let v_fd = (c.r - a.r) / (2.0 * h);
         let a_fd = (c.v - a.v) / (2.0 * h);
-        assert!((v_fd - b.v).amax() <= 1e-6 * (1.0 + b.v.amax()), "{t}: {v_fd} vs {}", b.v);
-        assert!((a_fd - b.a).amax() <= 1e-5 * (1.0 + b.a.amax()), "{t}: {a_fd} vs {}", b.a);
+        assert!(
+            (v_fd - b.v).amax() <= 1e-6 * (1.0 + b.v.amax()),
+            "{t}: {v_fd} vs {}",
+            b.v
+        );
+        assert!(
+            (a_fd - b.a).amax() <= 1e-5 * (1.0 + b.a.amax()),
+            "{t}: {a_fd} vs {}",
+            b.a
+        );
     }
 
     proptest! {
@@ -554,15 +566,28 @@ mod tests {
         // hold's zero: an integrator's first stage sits exactly at t = 0.
         let big_t = r.duration_s();
         let expected = 0.07 * std::f64::consts::TAU * 6.0 / (big_t * big_t);
-        assert!((s.a.norm() - expected).abs() < 1e-12, "{} vs {expected}", s.a.norm());
+        assert!(
+            (s.a.norm() - expected).abs() < 1e-12,
+            "{} vs {expected}",
+            s.a.norm()
+        );
     }
 
     #[test]
     fn bad_inputs_are_typed_errors() {
-        assert!(matches!(Reference::polyline(&[[0.0, 0.0]], TimeScaling::Cubic, 0.1), Err(ControlError::TooFewPoints { .. })));
+        assert!(matches!(
+            Reference::polyline(&[[0.0, 0.0]], TimeScaling::Cubic, 0.1),
+            Err(ControlError::TooFewPoints { .. })
+        ));
         assert!(Reference::polyline(&[[0.0, 0.0], [0.0, 0.0]], TimeScaling::Cubic, 0.1).is_err());
         assert!(Spline::new(&[[0.0, f64::NAN], [1.0, 1.0]]).is_err());
-        assert!(matches!(Reference::read_csv_points("x,y\n1,2\n3,abc\n"), Err(ControlError::BadCsv { line: 3, .. })));
-        assert_eq!(Reference::read_csv_points("x_m,y_m\n# c\n1,2\n3,4\n").unwrap(), vec![[1.0, 2.0], [3.0, 4.0]]);
+        assert!(matches!(
+            Reference::read_csv_points("x,y\n1,2\n3,abc\n"),
+            Err(ControlError::BadCsv { line: 3, .. })
+        ));
+        assert_eq!(
+            Reference::read_csv_points("x_m,y_m\n# c\n1,2\n3,4\n").unwrap(),
+            vec![[1.0, 2.0], [3.0, 4.0]]
+        );
     }
 }

@@ -37,4 +37,4 @@ mod error;
 mod model;
 
 pub use error::DynamicsError;
-pub use model::{Matrix7, MassBody, Model, MultiplierSolution, Reduced, StepEval, Vector7};
+pub use model::{MassBody, Matrix7, Model, MultiplierSolution, Reduced, StepEval, Vector7};

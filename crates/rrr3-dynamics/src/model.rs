@@ -2,7 +2,8 @@
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector4};
 use rrr3_geometry::{
-    follow_branch, follow_branch_with, BranchOptions, Configuration, FkInfo, Manipulator, PotentialScale, Trig,
+    BranchOptions, Configuration, FkInfo, Manipulator, PotentialScale, Trig, follow_branch,
+    follow_branch_with,
 };
 use rrr3_velocity::{BodyId, Kinematics, PointChain, Rates, VelocitySet};
 
@@ -165,12 +166,36 @@ impl Model {
             inertia_kg_m2: b.inertia_kg_m2,
         };
         let bodies = [
-            mk(BodyId::Active(0), [manip.l(0) / 2.0, 0.0], spec.active_body[0]),
-            mk(BodyId::Active(1), [manip.l(1) / 2.0, 0.0], spec.active_body[1]),
-            mk(BodyId::Active(2), [manip.l(2) / 2.0, 0.0], spec.active_body[2]),
-            mk(BodyId::Passive(0), [manip.r(0) / 2.0, 0.0], spec.passive_body[0]),
-            mk(BodyId::Passive(1), [manip.r(1) / 2.0, 0.0], spec.passive_body[1]),
-            mk(BodyId::Passive(2), [manip.r(2) / 2.0, 0.0], spec.passive_body[2]),
+            mk(
+                BodyId::Active(0),
+                [manip.l(0) / 2.0, 0.0],
+                spec.active_body[0],
+            ),
+            mk(
+                BodyId::Active(1),
+                [manip.l(1) / 2.0, 0.0],
+                spec.active_body[1],
+            ),
+            mk(
+                BodyId::Active(2),
+                [manip.l(2) / 2.0, 0.0],
+                spec.active_body[2],
+            ),
+            mk(
+                BodyId::Passive(0),
+                [manip.r(0) / 2.0, 0.0],
+                spec.passive_body[0],
+            ),
+            mk(
+                BodyId::Passive(1),
+                [manip.r(1) / 2.0, 0.0],
+                spec.passive_body[1],
+            ),
+            mk(
+                BodyId::Passive(2),
+                [manip.r(2) / 2.0, 0.0],
+                spec.passive_body[2],
+            ),
             mk(BodyId::Platform, manip.centroid_local(), spec.platform_body),
         ];
         let centroid = PointChain::centroid(&manip);
@@ -245,7 +270,8 @@ impl Model {
             let mut acc = 0.0;
             for j in 0..7 {
                 for k in 0..7 {
-                    acc += 0.5 * (dm[k][(i, j)] + dm[j][(i, k)] - dm[i][(k, j)]) * q_dot[k] * q_dot[j];
+                    acc +=
+                        0.5 * (dm[k][(i, j)] + dm[j][(i, k)] - dm[i][(k, j)]) * q_dot[k] * q_dot[j];
                 }
             }
             out[i] = acc;
@@ -373,7 +399,8 @@ impl Model {
         let jq = kin.j_eta_q();
         let mut kkt = SMatrix::<f64, 11, 11>::zeros();
         kkt.fixed_view_mut::<7, 7>(0, 0).copy_from(&mm);
-        kkt.fixed_view_mut::<7, 4>(0, 7).copy_from(&(-jq.transpose()));
+        kkt.fixed_view_mut::<7, 4>(0, 7)
+            .copy_from(&(-jq.transpose()));
         kkt.fixed_view_mut::<4, 7>(7, 0).copy_from(&jq);
         let c = self.coriolis_planar(t, &rates.q_dot);
         let g = kin.jdot_eta_q_q_dot(&self.manip, &rates.q_dot);

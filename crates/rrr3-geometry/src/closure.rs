@@ -84,13 +84,13 @@ pub fn j_eta_phi(m: &Manipulator, t: &Trig) -> Matrix4<f64> {
 /// With per-leg passive lengths, `det Jηφ = −a·r1·r2·r3·S` (eq. 36, sign fixed by SPEC §5).
 #[inline]
 pub fn singularity_s(t: &Trig) -> f64 {
-    let (s1a, s23, s12, sa3) = s_terms(t);
+    let [s1a, s23, s12, sa3] = s_terms(t);
     s1a.0 * s23.0 + s12.0 * sa3.0
 }
 
 /// `(sin, cos)` of `φ1 − α`, `φ2 − φ3`, `φ1 − φ2`, `α + 2π/3 − φ3`, from cached trig.
 #[inline]
-fn s_terms(t: &Trig) -> ((f64, f64), (f64, f64), (f64, f64), (f64, f64)) {
+fn s_terms(t: &Trig) -> [SinCos; 4] {
     let sub = |i: usize, j: usize| {
         (
             t.s[i] * t.c[j] - t.c[i] * t.s[j],
@@ -102,13 +102,16 @@ fn s_terms(t: &Trig) -> ((f64, f64), (f64, f64), (f64, f64), (f64, f64)) {
         ea2[1] * t.c[5] - ea2[0] * t.s[5],
         ea2[0] * t.c[5] + ea2[1] * t.s[5],
     );
-    (sub(3, 6), sub(4, 5), sub(3, 4), sa3)
+    [sub(3, 6), sub(4, 5), sub(3, 4), sa3]
 }
+
+/// `(sin, cos)` of one angle difference.
+type SinCos = (f64, f64);
 
 /// `∂S/∂φ_p` (1×4), columns `φ1, φ2, φ3, α`.
 #[inline]
 pub fn ds_dphi(t: &Trig) -> RowVector4<f64> {
-    let ((s1a, c1a), (s23, c23), (s12, c12), (sa3, ca3)) = s_terms(t);
+    let [(s1a, c1a), (s23, c23), (s12, c12), (sa3, ca3)] = s_terms(t);
     RowVector4::new(
         c1a * s23 + c12 * sa3,
         s1a * c23 - c12 * sa3,
@@ -292,14 +295,20 @@ impl PassiveSolver {
 #[cfg(test)]
 mod solver_tests {
     use super::*;
-    use crate::{inverse_kinematics, Pose, WorkingMode};
+    use crate::{Pose, WorkingMode, inverse_kinematics};
 
     #[test]
     fn closed_form_solve_matches_lu() {
         let m = Manipulator::paper();
         for (k, mode) in WorkingMode::all().into_iter().enumerate() {
-            let pose = Pose { x_m: 0.23 + 0.01 * k as f64, y_m: 0.2, alpha_rad: 0.1 * k as f64 - 0.3 };
-            let Ok(q) = inverse_kinematics(&m, &pose, mode) else { continue };
+            let pose = Pose {
+                x_m: 0.23 + 0.01 * k as f64,
+                y_m: 0.2,
+                alpha_rad: 0.1 * k as f64 - 0.3,
+            };
+            let Ok(q) = inverse_kinematics(&m, &pose, mode) else {
+                continue;
+            };
             let t = Trig::new(&q);
             let j = j_eta_phi(&m, &t);
             let solver = PassiveSolver::new(&m, &t, 1e-10).unwrap();
@@ -307,7 +316,10 @@ mod solver_tests {
             let x = solver.solve(&b);
             // Residual relative to |J|·|x| + |b|: a backward-stable solve leaves ~1e-16 of it.
             let res = (j * x - b).amax();
-            assert!(res <= 1e-14 * (j.amax() * x.amax() + b.amax()), "{mode}: {res:e}");
+            assert!(
+                res <= 1e-14 * (j.amax() * x.amax() + b.amax()),
+                "{mode}: {res:e}"
+            );
             let x_lu = j.lu().solve(&b).unwrap();
             assert!((x - x_lu).amax() <= 1e-11 * x_lu.amax(), "{mode}");
         }

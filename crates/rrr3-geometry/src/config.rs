@@ -116,7 +116,11 @@ impl FromStr for WorkingMode {
             .filter(|c| !c.is_whitespace() && *c != ',' && *c != '(' && *c != ')')
             .collect();
         // With commas, every comma-separated item must be exactly one sign.
-        if text.contains(',') && text.split(',').any(|p| p.trim().trim_matches(['(', ')']).chars().count() != 1) {
+        if text.contains(',')
+            && text
+                .split(',')
+                .any(|p| p.trim().trim_matches(['(', ')']).chars().count() != 1)
+        {
             return Err(bad());
         }
         if signs.len() != 3 {
@@ -204,6 +208,23 @@ impl Trig {
         (s[6], c[6]) = q.alpha.sin_cos();
         Self { c, s }
     }
+    /// Rotates the cached `(cos, sin)` of angle `k` by a small increment `d`, exactly to
+    /// rounding for `|d| ≤ 1e-2` (Taylor series of `sin d`, `cos d` to 7th order: truncation
+    /// below `d⁸/8! ≈ 2.5e-21`); larger increments fall back to `sin_cos`.
+    #[inline]
+    pub fn rotate(&mut self, k: usize, angle: f64, d: f64) {
+        if d.abs() <= 1e-2 {
+            let d2 = d * d;
+            let sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)));
+            let cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0));
+            let (c, s) = (self.c[k], self.s[k]);
+            self.c[k] = c * cd - s * sd;
+            self.s[k] = s * cd + c * sd;
+        } else {
+            (self.s[k], self.c[k]) = angle.sin_cos();
+        }
+    }
+
     /// `e(q_k) = (cos, sin)`.
     #[inline]
     pub fn e(&self, k: usize) -> [f64; 2] {
@@ -214,7 +235,10 @@ impl Trig {
     pub fn e_alpha_2pi3(&self) -> [f64; 2] {
         // cos(2π/3) = −1/2, sin(2π/3) = √3/2
         let (s0, c0) = (SIN_TWO_PI_3, -0.5);
-        [self.c[6] * c0 - self.s[6] * s0, self.s[6] * c0 + self.c[6] * s0]
+        [
+            self.c[6] * c0 - self.s[6] * s0,
+            self.s[6] * c0 + self.c[6] * s0,
+        ]
     }
 }
 
@@ -244,6 +268,25 @@ mod tests {
         }
         for bad in ["", "++", "++++", "+x+", "+,-+", "abc"] {
             assert!(bad.parse::<WorkingMode>().is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn small_rotations_match_sin_cos_to_rounding() {
+        let q = Configuration {
+            theta: nalgebra::Vector3::new(0.3, -2.0, 3.1),
+            phi: nalgebra::Vector3::new(1.0, -0.5, 2.5),
+            alpha: -1.2,
+        };
+        for d in [1e-9, -3e-6, 4e-4, -9e-3, 0.2] {
+            let mut t = Trig::new(&q);
+            let mut q2 = q;
+            q2.phi[1] += d;
+            t.rotate(4, q2.phi[1], d);
+            let exact = Trig::new(&q2);
+            // A few ulps of a value ≤ 1: the rotation's own rounding.
+            assert!((t.c[4] - exact.c[4]).abs() < 4.0 * f64::EPSILON, "{d}");
+            assert!((t.s[4] - exact.s[4]).abs() < 4.0 * f64::EPSILON, "{d}");
         }
     }
 

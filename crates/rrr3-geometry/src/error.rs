@@ -23,7 +23,9 @@ pub enum GeometryError {
         value: f64,
     },
     /// The three base points are (nearly) collinear or coincident.
-    #[error("degenerate base: the base triangle has area {area_m2:.3e} m^2 (minimum {min_area_m2:.1e} m^2)")]
+    #[error(
+        "degenerate base: the base triangle has area {area_m2:.3e} m^2 (minimum {min_area_m2:.1e} m^2)"
+    )]
     DegenerateBase {
         /// Area of the base triangle.
         area_m2: f64,
@@ -53,7 +55,9 @@ pub enum GeometryError {
         text: String,
     },
     /// Newton's method on the loop-closure equations did not converge.
-    #[error("forward kinematics did not converge after {iterations} iterations (residual {residual:.3e} m)")]
+    #[error(
+        "forward kinematics did not converge after {iterations} iterations (residual {residual:.3e} m)"
+    )]
     NotConverged {
         /// Iterations spent.
         iterations: usize,

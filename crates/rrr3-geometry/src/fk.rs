@@ -17,7 +17,7 @@
 use faer::Mat;
 use nalgebra::{Vector3, Vector4};
 
-use crate::closure::{eta, j_eta_theta, singularity_s, PassiveSolver};
+use crate::closure::{PassiveSolver, eta, j_eta_theta, singularity_s};
 use crate::{Configuration, GeometryError, Manipulator, Trig, WorkingMode};
 
 /// A solution is accepted when the max-norm of η is at most this, metres.
@@ -191,7 +191,9 @@ fn newton_polish(
     let mut r = eta(m, &t);
     let mut it = 0;
     while r.amax() > tol && it < max_iter {
-        let Some(solver) = PassiveSolver::new(m, &t, 0.0) else { break };
+        let Some(solver) = PassiveSolver::new(m, &t, 0.0) else {
+            break;
+        };
         let dx = solver.solve(&r);
         q = q.with_phi_p(&(q.phi_p() - dx));
         t = Trig::new(&q);
@@ -269,7 +271,11 @@ pub fn forward_kinematics_all(
                 - (v[0] * v[0] + v[1] * v[1])
                 + 2.0 * (aj[0] * w[0] + aj[1] * w[1])
                 - (aj[0] * aj[0] + aj[1] * aj[1]);
-            rows[k] = [2.0 * (w[0] + a1[0] - aj[0]), 2.0 * (w[1] + a1[1] - aj[1]), rhs];
+            rows[k] = [
+                2.0 * (w[0] + a1[0] - aj[0]),
+                2.0 * (w[1] + a1[1] - aj[1]),
+                rhs,
+            ];
         }
         let det = rows[0][0] * rows[1][1] - rows[1][0] * rows[0][1];
         let p1 = if det.abs() > 1e-14 {
@@ -284,10 +290,7 @@ pub fn forward_kinematics_all(
         let mut phi = Vector3::zeros();
         for i in 0..3 {
             let v = m.vertex(i);
-            let p = [
-                p1[0] + ca * v[0] - sa * v[1],
-                p1[1] + sa * v[0] + ca * v[1],
-            ];
+            let p = [p1[0] + ca * v[0] - sa * v[1], p1[1] + sa * v[0] + ca * v[1]];
             phi[i] = (p[1] - el[i][1]).atan2(p[0] - el[i][0]);
         }
         let start = Configuration {
@@ -348,6 +351,11 @@ pub struct BranchOptions {
     pub max_halvings: u32,
     /// Below this `|S|` the predictor (which inverts Jηφ) refuses: type-II singularity.
     pub s_threshold: f64,
+    /// With a [`Predictor`] that carries the start's cosines and sines, rotate them by the
+    /// predicted increment instead of calling `sin_cos` (exact to rounding; see
+    /// [`Trig::rotate`]). An integrator's inner stages use it; a step's end is evaluated
+    /// with fresh `sin_cos` so that rounding never accumulates from step to step.
+    pub incremental_trig: bool,
 }
 
 impl Default for BranchOptions {
@@ -359,6 +367,7 @@ impl Default for BranchOptions {
             correction_floor_rad: 1e-6,
             max_halvings: 12,
             s_threshold: SINGULAR_S_THRESHOLD,
+            incremental_trig: false,
         }
     }
 }
@@ -409,6 +418,8 @@ pub struct Predictor<'a> {
     pub s: f64,
     /// Working mode at the start configuration.
     pub mode: WorkingMode,
+    /// Cosines and sines at the start configuration.
+    pub trig: &'a Trig,
 }
 
 /// As [`follow_branch`], with the start configuration's `Jφθ` supplied (the hot path: an
@@ -494,7 +505,18 @@ fn follow_once(
         phi: Vector3::new(predicted[0], predicted[1], predicted[2]),
         alpha: predicted[3],
     };
-    let mut t = Trig::new(&q);
+    let mut t = match predictor {
+        Some(p) if opts.incremental_trig => {
+            let mut t = *p.trig;
+            for k in 0..3 {
+                t.rotate(k, q.theta[k], dtheta[k]);
+                t.rotate(3 + k, q.phi[k], dphi[k]);
+            }
+            t.rotate(6, q.alpha, dphi[3]);
+            t
+        }
+        _ => Trig::new(&q),
+    };
     let mut r = eta(m, &t);
     let mut it = 0;
     while r.amax() > opts.tol_m {
@@ -514,10 +536,12 @@ fn follow_once(
         let p = q.phi_p() - dx;
         q.phi = Vector3::new(p[0], p[1], p[2]);
         q.alpha = p[3];
+        // Newton corrections are tiny (≈1e-8 rad from a good predictor): rotate the cached
+        // values (exact to rounding), or call sin_cos for a large one.
         for k in 0..3 {
-            (t.s[3 + k], t.c[3 + k]) = q.phi[k].sin_cos();
+            t.rotate(3 + k, q.phi[k], -dx[k]);
         }
-        (t.s[6], t.c[6]) = q.alpha.sin_cos();
+        t.rotate(6, q.alpha, -dx[3]);
         r = eta(m, &t);
         it += 1;
     }
@@ -542,7 +566,7 @@ fn follow_once(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{inverse_kinematics, Pose};
+    use crate::{Pose, inverse_kinematics};
 
     #[test]
     fn degree8_polynomial_carries_the_isotropic_factor() {
@@ -550,18 +574,29 @@ mod tests {
         for th in [[0.3, 1.9, -2.0], [-0.5, 1.2, 3.0], [1.0, 2.0, -1.5]] {
             let f = fk_polynomial_deg8(&m, &Vector3::from(th), 0.0);
             let (_, rem) = deflate_isotropic(&f);
-            assert!(rem <= 1e-12 * max_abs(&f), "remainder {rem:e} vs {:e}", max_abs(&f));
+            assert!(
+                rem <= 1e-12 * max_abs(&f),
+                "remainder {rem:e} vs {:e}",
+                max_abs(&f)
+            );
         }
     }
 
     #[test]
     fn paper_start_pose_has_exactly_two_assembly_modes_and_contains_ik() {
         let m = Manipulator::paper();
-        let pose = Pose { x_m: 0.23, y_m: 0.20, alpha_rad: 0.0 };
+        let pose = Pose {
+            x_m: 0.23,
+            y_m: 0.20,
+            alpha_rad: 0.0,
+        };
         let q = inverse_kinematics(&m, &pose, WorkingMode::PAPER).unwrap();
         let (sols, info) = forward_kinematics_all(&m, &q.theta).unwrap();
         assert_eq!(info.degree, 6);
         assert_eq!(sols.len(), 2, "{sols:?}");
-        assert!(sols.iter().any(|s| (s.config.alpha - 0.0).abs() < 1e-9 && s.mode == WorkingMode::PAPER));
+        assert!(
+            sols.iter()
+                .any(|s| (s.config.alpha - 0.0).abs() < 1e-9 && s.mode == WorkingMode::PAPER)
+        );
     }
 }

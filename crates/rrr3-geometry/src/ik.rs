@@ -36,7 +36,11 @@ pub fn inverse_kinematics(
     pose: &Pose,
     mode: WorkingMode,
 ) -> Result<Configuration, GeometryError> {
-    for (what, v) in [("x_m", pose.x_m), ("y_m", pose.y_m), ("alpha_rad", pose.alpha_rad)] {
+    for (what, v) in [
+        ("x_m", pose.x_m),
+        ("y_m", pose.y_m),
+        ("alpha_rad", pose.alpha_rad),
+    ] {
         if !v.is_finite() {
             return Err(GeometryError::NonFiniteInput { what, value: v });
         }
@@ -77,12 +81,16 @@ pub fn inverse_kinematics(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{closure, Trig};
+    use crate::{Trig, closure};
 
     #[test]
     fn paper_start_pose_closes_the_loop_in_every_mode() {
         let m = Manipulator::paper();
-        let pose = Pose { x_m: 0.23, y_m: 0.20, alpha_rad: 0.0 };
+        let pose = Pose {
+            x_m: 0.23,
+            y_m: 0.20,
+            alpha_rad: 0.0,
+        };
         for mode in WorkingMode::all() {
             let q = inverse_kinematics(&m, &pose, mode).unwrap();
             assert!(closure::loop_residual(&m, &q) < 1e-15, "{mode}");
@@ -95,7 +103,11 @@ mod tests {
     #[test]
     fn unreachable_pose_names_the_leg_and_distance() {
         let m = Manipulator::paper();
-        let pose = Pose { x_m: 2.0, y_m: 0.0, alpha_rad: 0.0 };
+        let pose = Pose {
+            x_m: 2.0,
+            y_m: 0.0,
+            alpha_rad: 0.0,
+        };
         match inverse_kinematics(&m, &pose, WorkingMode::PAPER) {
             Err(GeometryError::Unreachable { leg, excess_m, .. }) => {
                 assert_eq!(leg, 1);

@@ -30,11 +30,11 @@ mod ik;
 mod manipulator;
 
 pub use closure::PotentialScale;
-pub use config::{wrap_angle, Configuration, Pose, Sign, Trig, WorkingMode, TWO_PI_3};
+pub use config::{Configuration, Pose, Sign, TWO_PI_3, Trig, WorkingMode, wrap_angle};
 pub use error::GeometryError;
 pub use fk::{
-    follow_branch, follow_branch_with, forward_kinematics_all, Predictor, BranchOptions, FkAllInfo, FkInfo, FkSolution,
-    SINGULAR_S_THRESHOLD,
+    BranchOptions, FkAllInfo, FkInfo, FkSolution, Predictor, SINGULAR_S_THRESHOLD, follow_branch,
+    follow_branch_with, forward_kinematics_all,
 };
-pub use ik::{inverse_kinematics, platform_vertices, REACH_SLACK_M};
-pub use manipulator::{Body, Manipulator, ManipulatorSpec, MIN_BASE_AREA_RATIO};
+pub use ik::{REACH_SLACK_M, inverse_kinematics, platform_vertices};
+pub use manipulator::{Body, MIN_BASE_AREA_RATIO, Manipulator, ManipulatorSpec};

@@ -82,13 +82,21 @@ fn positive(field: &'static str, value: f64) -> Result<(), GeometryError> {
     }
 }
 
-const ACTIVE_L: [&str; 3] = ["active_length_m[1]", "active_length_m[2]", "active_length_m[3]"];
+const ACTIVE_L: [&str; 3] = [
+    "active_length_m[1]",
+    "active_length_m[2]",
+    "active_length_m[3]",
+];
 const PASSIVE_L: [&str; 3] = [
     "passive_length_m[1]",
     "passive_length_m[2]",
     "passive_length_m[3]",
 ];
-const ACTIVE_M: [&str; 3] = ["active_mass_kg[1]", "active_mass_kg[2]", "active_mass_kg[3]"];
+const ACTIVE_M: [&str; 3] = [
+    "active_mass_kg[1]",
+    "active_mass_kg[2]",
+    "active_mass_kg[3]",
+];
 const ACTIVE_I: [&str; 3] = [
     "active_inertia_kg_m2[1]",
     "active_inertia_kg_m2[2]",
@@ -151,11 +159,7 @@ impl Manipulator {
             });
         }
         let a = spec.platform_side_m;
-        let vertex = [
-            [0.0, 0.0],
-            [a, 0.0],
-            [a * 0.5, a * 3f64.sqrt() * 0.5],
-        ];
+        let vertex = [[0.0, 0.0], [a, 0.0], [a * 0.5, a * 3f64.sqrt() * 0.5]];
         Ok(Self { spec, vertex })
     }
 
@@ -215,7 +219,8 @@ mod tests {
     fn paper_preset_is_valid_and_equilateral() {
         let m = Manipulator::paper();
         let b = 0.54;
-        let d23 = ((m.base(2)[0] - m.base(1)[0]).powi(2) + (m.base(2)[1] - m.base(1)[1]).powi(2)).sqrt();
+        let d23 =
+            ((m.base(2)[0] - m.base(1)[0]).powi(2) + (m.base(2)[1] - m.base(1)[1]).powi(2)).sqrt();
         assert!((d23 - b).abs() < 1e-15);
         assert!((m.a() - 0.135).abs() < 1e-15);
     }
@@ -225,14 +230,22 @@ mod tests {
         let mut s = ManipulatorSpec::paper();
         s.passive_length_m[1] = -0.1;
         match Manipulator::new(s) {
-            Err(GeometryError::NonPositive { field, .. }) => assert_eq!(field, "passive_length_m[2]"),
+            Err(GeometryError::NonPositive { field, .. }) => {
+                assert_eq!(field, "passive_length_m[2]")
+            }
             other => panic!("unexpected {other:?}"),
         }
         let mut s = ManipulatorSpec::paper();
         s.base_m[2] = [0.27, 0.0];
-        assert!(matches!(Manipulator::new(s), Err(GeometryError::DegenerateBase { .. })));
+        assert!(matches!(
+            Manipulator::new(s),
+            Err(GeometryError::DegenerateBase { .. })
+        ));
         let mut s = ManipulatorSpec::paper();
         s.platform_body.inertia_kg_m2 = f64::NAN;
-        assert!(matches!(Manipulator::new(s), Err(GeometryError::NonPositive { .. })));
+        assert!(matches!(
+            Manipulator::new(s),
+            Err(GeometryError::NonPositive { .. })
+        ));
     }
 }

@@ -27,14 +27,14 @@ mod scenario;
 mod sweep;
 
 pub use error::SimError;
-pub use output::{record_row, write_csv, write_summary, Summary, CSV_COLUMNS};
+pub use output::{CSV_COLUMNS, Summary, record_row, write_csv, write_summary};
 pub use runner::{
-    ControlTiming, Integrator, Record, RunResult, RunSettings, Simulation, State, StopReason,
-    DEFAULT_S_STOP,
+    ControlTiming, DEFAULT_S_STOP, Integrator, Record, RunResult, RunSettings, Simulation, State,
+    StopReason,
 };
-pub use sweep::{sweep, SweepParam, SweepPoint};
 pub use scenario::{
     ControllerConfig, ControllerKind, IntegratorConfig, IntegratorKind, ManipulatorConfig,
-    PathConfig, PathKind, PlantConfig, PotentialKind, RunConfig, ScalingKind, Scenario,
-    StartConfig, PAPER_TEMPLATE,
+    PAPER_TEMPLATE, PathConfig, PathKind, PlantConfig, PotentialKind, RunConfig, ScalingKind,
+    Scenario, StartConfig,
 };
+pub use sweep::{SweepParam, SweepPoint, sweep};

@@ -10,8 +10,8 @@ use nalgebra::{SVector, Vector3};
 use rrr3_control::{ControlError, ControlInput, ControlOutput, Controller, Reference};
 use rrr3_dynamics::{DynamicsError, Model, StepEval};
 use rrr3_geometry::{
-    inverse_kinematics, BranchOptions, Configuration, GeometryError, Pose, PotentialScale,
-    WorkingMode,
+    BranchOptions, Configuration, GeometryError, Pose, PotentialScale, WorkingMode,
+    inverse_kinematics,
 };
 use rrr3_velocity::{Kinematics, VelocityError};
 
@@ -209,7 +209,9 @@ impl StopReason {
                 t_s,
                 modes_before,
                 modes_after,
-            } => format!("branch jump at t = {t_s:.4} s (working mode {modes_before} -> {modes_after})"),
+            } => format!(
+                "branch jump at t = {t_s:.4} s (working mode {modes_before} -> {modes_after})"
+            ),
             StopReason::ReferenceOutOfReach { t_s, point_m } => format!(
                 "reference out of reach at t = {t_s:.4} s: ({:.4}, {:.4}) m",
                 point_m[0], point_m[1]
@@ -303,7 +305,12 @@ struct Stage {
     kinetic_energy_j: f64,
 }
 
-fn stop_from_dynamics(e: &DynamicsError, t_s: f64, last: &Configuration, model: &Model) -> StopReason {
+fn stop_from_dynamics(
+    e: &DynamicsError,
+    t_s: f64,
+    last: &Configuration,
+    model: &Model,
+) -> StopReason {
     let pose_at = |q: &Configuration| rrr3_geometry::closure::pose_of(model.manipulator(), q);
     match e {
         DynamicsError::Geometry(g) => stop_from_geometry(g, t_s, last, model),
@@ -320,7 +327,12 @@ fn stop_from_dynamics(e: &DynamicsError, t_s: f64, last: &Configuration, model: 
     }
 }
 
-fn stop_from_geometry(g: &GeometryError, t_s: f64, last: &Configuration, model: &Model) -> StopReason {
+fn stop_from_geometry(
+    g: &GeometryError,
+    t_s: f64,
+    last: &Configuration,
+    model: &Model,
+) -> StopReason {
     let pose = rrr3_geometry::closure::pose_of(model.manipulator(), last);
     match g {
         GeometryError::NotConverged {
@@ -342,7 +354,11 @@ fn stop_from_geometry(g: &GeometryError, t_s: f64, last: &Configuration, model: 
                 // Crossing S = 0 between two evaluations: a singularity, seen from both sides.
                 StopReason::Singularity {
                     t_s,
-                    s: if s_before.abs() < s_after.abs() { *s_before } else { *s_after },
+                    s: if s_before.abs() < s_after.abs() {
+                        *s_before
+                    } else {
+                        *s_after
+                    },
                     pose,
                 }
             } else if modes_before != modes_after {
@@ -416,7 +432,8 @@ impl Simulation {
         // Orientations tried for a free-α controller: 720 values, scanned outward from the
         // last one that worked (neighbouring path points are usually reachable at the same α).
         const N_ALPHA: usize = 720;
-        let alpha_of = |j: usize| -std::f64::consts::PI + j as f64 * std::f64::consts::TAU / N_ALPHA as f64;
+        let alpha_of =
+            |j: usize| -std::f64::consts::PI + j as f64 * std::f64::consts::TAU / N_ALPHA as f64;
         let mut last_ok = ((self.start.alpha + std::f64::consts::PI) / std::f64::consts::TAU
             * N_ALPHA as f64)
             .round()
@@ -440,7 +457,13 @@ impl Simulation {
                 Some(a) => reachable(a),
                 None => {
                     let found = (0..N_ALPHA).find_map(|d| {
-                        let j = (last_ok + if d % 2 == 0 { d / 2 } else { N_ALPHA - d.div_ceil(2) }) % N_ALPHA;
+                        let j = (last_ok
+                            + if d % 2 == 0 {
+                                d / 2
+                            } else {
+                                N_ALPHA - d.div_ceil(2)
+                            })
+                            % N_ALPHA;
                         reachable(alpha_of(j)).then_some(j)
                     });
                     if let Some(j) = found {
@@ -468,7 +491,7 @@ impl Simulation {
         hint: &Kinematics,
         held: Option<&ControlOutput>,
     ) -> Result<State, StopReason> {
-        self.stage(t, y, hint, held).map(|s| s.deriv)
+        self.stage_with(t, y, hint, held, true).map(|s| s.deriv)
     }
 
     /// One classical RK4 step of size `h` from `(t, y)` with `k1` known.
@@ -496,14 +519,30 @@ impl Simulation {
         hint: &Kinematics,
         held: Option<&ControlOutput>,
     ) -> Result<Stage, StopReason> {
+        self.stage_with(t, y, hint, held, false)
+    }
+
+    /// A stage; `inner` marks an integrator's inner stage, whose FK may rotate the step
+    /// start's cosines and sines instead of recomputing them.
+    #[inline(always)]
+    fn stage_with(
+        &self,
+        t: f64,
+        y: &State,
+        hint: &Kinematics,
+        held: Option<&ControlOutput>,
+        inner: bool,
+    ) -> Result<Stage, StopReason> {
         if !y.iter().all(|v| v.is_finite()) {
             return Err(StopReason::NonFiniteState { t_s: t });
         }
         let theta = Vector3::new(y[0], y[1], y[2]);
         let theta_dot = Vector3::new(y[3], y[4], y[5]);
+        let mut branch = self.settings.branch;
+        branch.incremental_trig = inner;
         let eval = self
             .model
-            .evaluate_from(hint, &theta, &theta_dot, self.settings.potential, &self.settings.branch)
+            .evaluate_from(hint, &theta, &theta_dot, self.settings.potential, &branch)
             .map_err(|e| stop_from_dynamics(&e, t, &hint.config, &self.model))?;
         if eval.vel.kin.s.abs() < self.settings.s_stop {
             return Err(StopReason::Singularity {
@@ -529,8 +568,12 @@ impl Simulation {
                     reference: self.reference.at(t),
                 };
                 self.controller.compute(&input).map_err(|e| match e {
-                    ControlError::TaskSingular { det, .. } => StopReason::TaskSingular { t_s: t, det },
-                    ControlError::Dynamics(d) => stop_from_dynamics(&d, t, &eval.config, &self.model),
+                    ControlError::TaskSingular { det, .. } => {
+                        StopReason::TaskSingular { t_s: t, det }
+                    }
+                    ControlError::Dynamics(d) => {
+                        stop_from_dynamics(&d, t, &eval.config, &self.model)
+                    }
                     _ => StopReason::NonFiniteState { t_s: t },
                 })?
             }
@@ -651,7 +694,16 @@ impl Simulation {
                 atol,
                 max_step_s,
                 output_interval_s,
-            } => self.run_dopri(rtol, atol, max_step_s, output_interval_s, y0, first, &mut out, progress),
+            } => self.run_dopri(
+                rtol,
+                atol,
+                max_step_s,
+                output_interval_s,
+                y0,
+                first,
+                &mut out,
+                progress,
+            ),
         };
         out.wall_time_s = clock.elapsed().as_secs_f64();
         out
@@ -690,7 +742,12 @@ impl Simulation {
             };
             // The ZOH sample at the end of this step, if one falls due there.
             let sample_now = period.is_some() && t1 >= next_sample - 1e-9 * dt;
-            let s_new = match self.stage(t1, &y1, &cur.eval.vel.kin, if sample_now { None } else { h }) {
+            let s_new = match self.stage(
+                t1,
+                &y1,
+                &cur.eval.vel.kin,
+                if sample_now { None } else { h },
+            ) {
                 Ok(s) => s,
                 Err(stop) => return stop,
             };
@@ -712,7 +769,10 @@ impl Simulation {
         StopReason::Completed
     }
 
-    #[allow(clippy::too_many_arguments, reason = "internal: the integrator's own settings")]
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "internal: the integrator's own settings"
+    )]
     fn run_dopri(
         &self,
         rtol: f64,
@@ -730,9 +790,30 @@ impl Simulation {
             [0.2, 0.0, 0.0, 0.0, 0.0, 0.0],
             [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
             [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
-            [19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0],
-            [9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0],
-            [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0],
+            [
+                19372.0 / 6561.0,
+                -25360.0 / 2187.0,
+                64448.0 / 6561.0,
+                -212.0 / 729.0,
+                0.0,
+                0.0,
+            ],
+            [
+                9017.0 / 3168.0,
+                -355.0 / 33.0,
+                46732.0 / 5247.0,
+                49.0 / 176.0,
+                -5103.0 / 18656.0,
+                0.0,
+            ],
+            [
+                35.0 / 384.0,
+                0.0,
+                500.0 / 1113.0,
+                125.0 / 192.0,
+                -2187.0 / 6784.0,
+                11.0 / 84.0,
+            ],
         ];
         const E: [f64; 7] = [
             71.0 / 57600.0,
@@ -814,7 +895,11 @@ impl Simulation {
                 err += (hs * e / sc).powi(2);
             }
             let err = (err / 7.0).sqrt();
-            let factor = if err == 0.0 { 5.0 } else { (0.9 * err.powf(-0.2)).clamp(0.2, 5.0) };
+            let factor = if err == 0.0 {
+                5.0
+            } else {
+                (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+            };
             if err <= 1.0 {
                 t += hs;
                 y = y_new;
@@ -835,7 +920,11 @@ impl Simulation {
                     }
                 }
                 // Do not let a clipped step shrink the controller's idea of a good step.
-                h = if clipped { h.max(hs * factor) } else { hs * factor };
+                h = if clipped {
+                    h.max(hs * factor)
+                } else {
+                    hs * factor
+                };
             } else {
                 out.rejected_steps += 1;
                 h = hs * factor;

@@ -460,16 +460,37 @@ impl Scenario {
             for c in 0..2 {
                 finite(&format!("manipulator.base_m[{i}][{c}]"), m.base_m[i][c])?;
             }
-            positive(&format!("manipulator.active_length_m[{i}]"), m.active_length_m[i])?;
-            positive(&format!("manipulator.passive_length_m[{i}]"), m.passive_length_m[i])?;
-            positive(&format!("manipulator.active_mass_kg[{i}]"), m.active_mass_kg[i])?;
-            positive(&format!("manipulator.active_inertia_kg_m2[{i}]"), m.active_inertia_kg_m2[i])?;
-            positive(&format!("manipulator.passive_mass_kg[{i}]"), m.passive_mass_kg[i])?;
-            positive(&format!("manipulator.passive_inertia_kg_m2[{i}]"), m.passive_inertia_kg_m2[i])?;
+            positive(
+                &format!("manipulator.active_length_m[{i}]"),
+                m.active_length_m[i],
+            )?;
+            positive(
+                &format!("manipulator.passive_length_m[{i}]"),
+                m.passive_length_m[i],
+            )?;
+            positive(
+                &format!("manipulator.active_mass_kg[{i}]"),
+                m.active_mass_kg[i],
+            )?;
+            positive(
+                &format!("manipulator.active_inertia_kg_m2[{i}]"),
+                m.active_inertia_kg_m2[i],
+            )?;
+            positive(
+                &format!("manipulator.passive_mass_kg[{i}]"),
+                m.passive_mass_kg[i],
+            )?;
+            positive(
+                &format!("manipulator.passive_inertia_kg_m2[{i}]"),
+                m.passive_inertia_kg_m2[i],
+            )?;
         }
         positive("manipulator.platform_side_m", m.platform_side_m)?;
         positive("manipulator.platform_mass_kg", m.platform_mass_kg)?;
-        positive("manipulator.platform_inertia_kg_m2", m.platform_inertia_kg_m2)?;
+        positive(
+            "manipulator.platform_inertia_kg_m2",
+            m.platform_inertia_kg_m2,
+        )?;
         if m.working_mode.parse::<WorkingMode>().is_err() {
             return Err(range_err(
                 "manipulator.working_mode",
@@ -518,7 +539,11 @@ impl Scenario {
         positive("integrator.output_interval_s", g.output_interval_s)?;
         let r = &self.run;
         if !(r.duration_s.is_finite() && r.duration_s > 0.0 && r.duration_s <= 3600.0) {
-            return Err(range_err("run.duration_s", r.duration_s, "0 < duration_s <= 3600 s"));
+            return Err(range_err(
+                "run.duration_s",
+                r.duration_s,
+                "0 < duration_s <= 3600 s",
+            ));
         }
         if !(r.control_rate_hz.is_finite() && r.control_rate_hz >= 0.0) {
             return Err(range_err(
@@ -541,7 +566,11 @@ impl Scenario {
             return Err(range_err("run.s_stop", r.s_stop, "0 < s_stop < 1"));
         }
         if r.record_every == 0 {
-            return Err(range_err("run.record_every", r.record_every, "an integer >= 1"));
+            return Err(range_err(
+                "run.record_every",
+                r.record_every,
+                "an integer >= 1",
+            ));
         }
         positive("plant.platform_mass_scale", self.plant.platform_mass_scale)?;
         positive("plant.link_mass_scale", self.plant.link_mass_scale)?;
@@ -558,7 +587,13 @@ impl Scenario {
             PathKind::Csv => &["file"],
         };
         let allowed: &[&str] = match p.kind {
-            PathKind::Circle => &["centre_m", "radius_m", "start_angle_rad", "clockwise", "turns"],
+            PathKind::Circle => &[
+                "centre_m",
+                "radius_m",
+                "start_angle_rad",
+                "clockwise",
+                "turns",
+            ],
             PathKind::Arc => &["centre_m", "radius_m", "start_angle_rad", "sweep_rad"],
             PathKind::Line => &["from_m", "to_m"],
             PathKind::Polyline | PathKind::Spline => &["points_m"],
@@ -585,7 +620,11 @@ impl Scenario {
                 ));
             }
             if !is && needs.contains(&k) {
-                return Err(range_err(&format!("path.{k}"), "(missing)", "required by this path kind"));
+                return Err(range_err(
+                    &format!("path.{k}"),
+                    "(missing)",
+                    "required by this path kind",
+                ));
             }
         }
         if let Some(r) = p.radius_m {
@@ -594,7 +633,10 @@ impl Scenario {
         if let Some(t) = p.turns {
             positive("path.turns", t)?;
         }
-        for (k, v) in [("path.start_angle_rad", p.start_angle_rad), ("path.sweep_rad", p.sweep_rad)] {
+        for (k, v) in [
+            ("path.start_angle_rad", p.start_angle_rad),
+            ("path.sweep_rad", p.sweep_rad),
+        ] {
             if let Some(v) = v {
                 finite(k, v)?;
             }
@@ -602,7 +644,11 @@ impl Scenario {
         if let Some(f) = p.accel_fraction
             && !(f > 0.0 && f <= 0.5)
         {
-            return Err(range_err("path.accel_fraction", f, "0 < accel_fraction <= 0.5"));
+            return Err(range_err(
+                "path.accel_fraction",
+                f,
+                "0 < accel_fraction <= 0.5",
+            ));
         }
         if p.accel_fraction.is_some() && p.time_scaling != ScalingKind::Trapezoidal {
             return Err(range_err(
@@ -623,8 +669,7 @@ impl Scenario {
             }
         }
         if let Some(pts) = &p.points_m {
-            let min = if p.kind == PathKind::Polyline { 2 } else { 2 };
-            if pts.len() < min {
+            if pts.len() < 2 {
                 return Err(range_err("path.points_m", pts.len(), "at least 2 points"));
             }
         }
@@ -646,8 +691,12 @@ impl Scenario {
             platform_side_m: m.platform_side_m,
             active_length_m: m.active_length_m,
             passive_length_m: m.passive_length_m,
-            active_body: std::array::from_fn(|i| body(m.active_mass_kg[i], m.active_inertia_kg_m2[i])),
-            passive_body: std::array::from_fn(|i| body(m.passive_mass_kg[i], m.passive_inertia_kg_m2[i])),
+            active_body: std::array::from_fn(|i| {
+                body(m.active_mass_kg[i], m.active_inertia_kg_m2[i])
+            }),
+            passive_body: std::array::from_fn(|i| {
+                body(m.passive_mass_kg[i], m.passive_inertia_kg_m2[i])
+            }),
             platform_body: body(m.platform_mass_kg, m.platform_inertia_kg_m2),
         }
     }
@@ -665,13 +714,16 @@ impl Scenario {
     /// # Errors
     /// [`SimError::OutOfRange`] for a bad mode string.
     pub fn working_mode(&self) -> Result<WorkingMode, SimError> {
-        self.manipulator.working_mode.parse().map_err(|_: GeometryError| {
-            range_err(
-                "manipulator.working_mode",
-                format!("{:?}", self.manipulator.working_mode),
-                "three signs such as \"+-+\" or \"+,-,+\"",
-            )
-        })
+        self.manipulator
+            .working_mode
+            .parse()
+            .map_err(|_: GeometryError| {
+                range_err(
+                    "manipulator.working_mode",
+                    format!("{:?}", self.manipulator.working_mode),
+                    "three signs such as \"+-+\" or \"+,-,+\"",
+                )
+            })
     }
 
     /// The reference trajectory. `base_dir` resolves a relative CSV file.
@@ -700,7 +752,11 @@ impl Scenario {
         match p.kind {
             PathKind::Circle => {
                 let turns = p.turns.unwrap_or(1.0);
-                let dir = if p.clockwise.unwrap_or(true) { -1.0 } else { 1.0 };
+                let dir = if p.clockwise.unwrap_or(true) {
+                    -1.0
+                } else {
+                    1.0
+                };
                 one(Primitive::Arc {
                     centre: p.centre_m.unwrap_or_default(),
                     radius: p.radius_m.unwrap_or_default(),
@@ -828,8 +884,11 @@ impl Scenario {
             y_m: start_xy[1],
             alpha_rad: self.start.alpha_rad,
         };
-        let fixed_alpha = (self.controller.kind == ControllerKind::FixedOrientation)
-            .then(|| self.controller.alpha_ref_rad.unwrap_or(self.start.alpha_rad));
+        let fixed_alpha = (self.controller.kind == ControllerKind::FixedOrientation).then(|| {
+            self.controller
+                .alpha_ref_rad
+                .unwrap_or(self.start.alpha_rad)
+        });
         let model = Model::new(manip.clone());
         let mut sim = Simulation::new(
             model,
@@ -848,8 +907,12 @@ impl Scenario {
                 b.mass_kg *= k;
                 b.inertia_kg_m2 *= k;
             };
-            spec.active_body.iter_mut().for_each(|b| scale(b, pl.link_mass_scale));
-            spec.passive_body.iter_mut().for_each(|b| scale(b, pl.link_mass_scale));
+            spec.active_body
+                .iter_mut()
+                .for_each(|b| scale(b, pl.link_mass_scale));
+            spec.passive_body
+                .iter_mut()
+                .for_each(|b| scale(b, pl.link_mass_scale));
             scale(&mut spec.platform_body, pl.platform_mass_scale);
             sim.plant = Some(Model::new(Manipulator::new(spec)?));
         }

@@ -54,7 +54,9 @@ impl SweepParam {
         ];
         all.into_iter().find(|p| {
             let k = p.key();
-            text == k || Some(text) == k.rsplit('.').next() || (text == "k" && *p == SweepParam::KNm)
+            text == k
+                || Some(text) == k.rsplit('.').next()
+                || (text == "k" && *p == SweepParam::KNm)
         })
     }
 
@@ -100,7 +102,9 @@ pub fn sweep(
             sc.build(base_dir).map(|sim| (v, sim))
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).max(1);
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .max(1);
     let mut out: Vec<Option<SweepPoint>> = vec![None; sims.len()];
     let chunk = sims.len().div_ceil(threads).max(1);
     std::thread::scope(|scope| {

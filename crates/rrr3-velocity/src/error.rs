@@ -9,7 +9,9 @@ use thiserror::Error;
 pub enum VelocityError {
     /// Jηφ cannot be inverted: the configuration is at (or within the threshold of) a
     /// type-II singularity.
-    #[error("type-II singularity: S = {s_value:.3e} (|S| below {threshold:.1e}); Jηφ cannot be inverted")]
+    #[error(
+        "type-II singularity: S = {s_value:.3e} (|S| below {threshold:.1e}); Jηφ cannot be inverted"
+    )]
     Singular {
         /// The singularity function S (eq. 37).
         s_value: f64,

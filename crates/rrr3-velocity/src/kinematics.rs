@@ -4,9 +4,7 @@ use nalgebra::{
     Matrix2x3, Matrix3, Matrix4, Matrix4x3, RowVector3, RowVector4, SMatrix, SVector, Vector2,
     Vector3, Vector4,
 };
-use rrr3_geometry::closure::{
-    self, ds_dphi, j_eta_phi, j_eta_theta, singularity_s, PassiveSolver,
-};
+use rrr3_geometry::closure::{self, PassiveSolver, ds_dphi, j_eta_phi, j_eta_theta, singularity_s};
 use rrr3_geometry::{Configuration, Manipulator, PotentialScale, Trig};
 
 use crate::{PointChain, VelocityError};
@@ -128,7 +126,8 @@ impl Kinematics {
     #[inline]
     pub fn j_q_theta(&self) -> SMatrix<f64, 7, 3> {
         let mut j = SMatrix::<f64, 7, 3>::zeros();
-        j.fixed_view_mut::<3, 3>(0, 0).copy_from(&Matrix3::identity());
+        j.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&Matrix3::identity());
         j.fixed_view_mut::<4, 3>(3, 0).copy_from(&self.j_phi_theta);
         j
     }
@@ -153,9 +152,8 @@ impl Kinematics {
     pub fn jdot_eta_q_q_dot(&self, m: &Manipulator, q_dot: &SVector<f64, 7>) -> Vector4<f64> {
         let t = &self.trig;
         let w2 = |k: usize| q_dot[k] * q_dot[k];
-        let leg = |i: usize, c: usize| {
-            m.l(i) * t.e(i)[c] * w2(i) + m.r(i) * t.e(3 + i)[c] * w2(3 + i)
-        };
+        let leg =
+            |i: usize, c: usize| m.l(i) * t.e(i)[c] * w2(i) + m.r(i) * t.e(3 + i)[c] * w2(3 + i);
         let a = m.a();
         let ea = t.e(6);
         let ea2 = t.e_alpha_2pi3();
@@ -219,6 +217,7 @@ impl Kinematics {
             j_phi_theta: &self.j_phi_theta,
             s: self.s,
             mode: rrr3_geometry::WorkingMode::of_trig(&self.trig),
+            trig: &self.trig,
         }
     }
 

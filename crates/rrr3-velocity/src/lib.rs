@@ -31,5 +31,5 @@ mod kinematics;
 mod point;
 
 pub use error::VelocityError;
-pub use kinematics::{Kinematics, Rates, VelocitySet, S_THRESHOLD};
+pub use kinematics::{Kinematics, Rates, S_THRESHOLD, VelocitySet};
 pub use point::{BodyId, ChainTerm, PointChain};
