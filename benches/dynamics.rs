@@ -1,2 +1,114 @@
-//! placeholder, replaced by the dynamics benches
-fn main() {}
+//! Benchmarks of the dynamics layer and of the per-step hot path (see `benches/README.md`).
+//!
+//! Group `dynamics`: the reduced model body by body (`dynamics_reduced`), the multiplier form
+//! as one 11×11 KKT solve (`dynamics_multipliers`), and the reduced model through the 7×7
+//! matrices (`dynamics_full_7x7`, for comparison), all from a solved `Kinematics` + `Rates` at
+//! the paper's start pose with θ̇ = (0.3, −0.2, 0.5) rad/s.
+//!
+//! Group `step`: `step_fk_dynamics`, one step of the simulation's hot path without the control
+//! law: [`Model::evaluate`] (branch-following FK from the start configuration to θ + Δθ, the
+//! velocity set, the reduced model) followed by [`Reduced::forward`](rrr3::dynamics::Reduced);
+//! and `step_fk_dynamics_from`, the same through [`Model::evaluate_from`], the form the
+//! simulation's integrator calls (FK predicted from the step start's factored Jacobians, FK's
+//! cosines and sines reused by the velocity layer).
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use nalgebra::Vector3;
+use rrr3::dynamics::Model;
+use rrr3::geometry::{BranchOptions, PotentialScale};
+use rrr3::velocity::Kinematics;
+
+/// Active rates of every case, rad/s.
+const THETA_DOT: [f64; 3] = [0.3, -0.2, 0.5];
+/// Torque of every case, N·m.
+const TAU: [f64; 3] = [0.1, 0.0, -0.1];
+/// Seed of the step's Δθ.
+const SEED: u64 = 0x3_5EED;
+/// Size of the step's Δθ per component, rad (a 1 ms step at ~0.1 rad/s).
+const DTHETA_RAD: f64 = 1e-4;
+
+/// A seeded Δθ with components in `±DTHETA_RAD` (SplitMix64, so no extra dependency).
+fn seeded_dtheta(seed: u64) -> Vector3<f64> {
+    let mut state = seed;
+    let mut next = || {
+        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    Vector3::new(next(), next(), next()) * DTHETA_RAD
+}
+
+fn dynamics(c: &mut Criterion) {
+    let (m, q0) = rrr3::reference::paper_start();
+    let model = Model::new(m.clone());
+    let kin = Kinematics::new(&m, &q0).expect("regular start");
+    let rates = kin.rates(&m, &Vector3::from(THETA_DOT));
+    let tau = Vector3::from(TAU);
+
+    let mut g = c.benchmark_group("dynamics");
+    g.bench_function("dynamics_reduced", |b| {
+        b.iter(|| model.reduced(black_box(&kin), black_box(&rates)))
+    });
+    g.bench_function("dynamics_multipliers", |b| {
+        b.iter(|| model.multipliers(black_box(&kin), black_box(&rates), black_box(&tau)))
+    });
+    g.bench_function("dynamics_full_7x7", |b| {
+        b.iter(|| model.reduced_from_full(black_box(&kin), black_box(&rates)))
+    });
+    g.finish();
+}
+
+fn step(c: &mut Criterion) {
+    let (m, q0) = rrr3::reference::paper_start();
+    let model = Model::new(m);
+    let theta = q0.theta + seeded_dtheta(SEED);
+    let theta_dot = Vector3::from(THETA_DOT);
+    let tau = Vector3::from(TAU);
+    let opts = BranchOptions::default();
+    let scale = PotentialScale::default();
+    // The step must succeed (an error would be measured as a fast no-op).
+    let ev = model
+        .evaluate(&q0, &theta, &theta_dot, scale, &opts)
+        .expect("regular step");
+    ev.reduced.forward(&tau).expect("regular step");
+
+    let mut g = c.benchmark_group("step");
+    g.bench_function("step_fk_dynamics", |b| {
+        b.iter(|| {
+            let ev = model
+                .evaluate(
+                    black_box(&q0),
+                    black_box(&theta),
+                    black_box(&theta_dot),
+                    scale,
+                    &opts,
+                )
+                .expect("regular step");
+            ev.reduced.forward(black_box(&tau)).expect("regular step")
+        })
+    });
+    let kin0 = Kinematics::new(model.manipulator(), &q0).expect("regular start");
+    g.bench_function("step_fk_dynamics_from", |b| {
+        b.iter(|| {
+            let ev = model
+                .evaluate_from(
+                    black_box(&kin0),
+                    black_box(&theta),
+                    black_box(&theta_dot),
+                    scale,
+                    &opts,
+                )
+                .expect("regular step");
+            ev.reduced.forward(black_box(&tau)).expect("regular step")
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, dynamics, step);
+criterion_main!(benches);
