@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use rrr3::sim::{sweep, Scenario, SweepParam};
+use rrr3::sim::{Scenario, SweepParam, sweep};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<f64> = std::env::args()
@@ -23,7 +23,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     sc.controller.null_damping_per_s = damping;
     let pts = sweep(&sc, Path::new("."), SweepParam::KNm, &ks)?;
     println!("null-space damping {damping} 1/s");
-    println!("{:>8} {:>12} {:>8} {:>10} {:>10} {:>10} {:>10}", "k N·m", "status", "t_end", "min|S|", "α min °", "α max °", "max|τ| N·m");
+    println!(
+        "{:>8} {:>12} {:>8} {:>10} {:>10} {:>10} {:>10}",
+        "k N·m", "status", "t_end", "min|S|", "α min °", "α max °", "max|τ| N·m"
+    );
     for p in &pts {
         let s = &p.summary;
         println!(

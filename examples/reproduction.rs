@@ -15,7 +15,11 @@ fn row(label: &str, run: &RunResult) -> String {
         .join(" ");
     format!(
         "| {label} | {} | {:.4} | {:.3e} at {:.3} s | [{:.1}, {:.1}] | {tau} | {:.2e} | {:.1e} | {:.1e} |",
-        if s.status == "completed" { "completed".to_string() } else { s.stop_detail.clone() },
+        if s.status == "completed" {
+            "completed".to_string()
+        } else {
+            s.stop_detail.clone()
+        },
         s.t_end_s,
         s.s_min_abs,
         s.t_s_min_abs_s,
@@ -31,7 +35,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let dir = Path::new(".");
     let mut cases: Vec<(String, Scenario)> = Vec::new();
     let paper = Scenario::paper();
-    cases.push(("paper (k = 115 N·m, P = \\|det Jηφ\\|)".into(), paper.clone()));
+    cases.push((
+        "paper (k = 115 N·m, P = \\|det Jηφ\\|)".into(),
+        paper.clone(),
+    ));
     let mut sc = paper.clone();
     sc.controller.k_nm = 0.0;
     cases.push(("paper law with k = 0".into(), sc));
@@ -52,9 +59,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     cases.push(("paper, plant platform 20 % heavier".into(), sc));
     let mut sc = paper.clone();
     sc.controller.null_damping_per_s = 5.0;
-    cases.push(("paper + null-space damping 5 /s (beyond the paper)".into(), sc));
+    cases.push((
+        "paper + null-space damping 5 /s (beyond the paper)".into(),
+        sc,
+    ));
 
-    println!("| run | outcome | t_end s | min \\|S\\| | α range ° | τ1, τ2, τ3 range N·m | max \\|e\\| m | max \\|η\\| m | energy residual J |");
+    println!(
+        "| run | outcome | t_end s | min \\|S\\| | α range ° | τ1, τ2, τ3 range N·m | max \\|e\\| m | max \\|η\\| m | energy residual J |"
+    );
     println!("|---|---|---|---|---|---|---|---|---|");
     let mut paper_run = None;
     for (label, sc) in &cases {

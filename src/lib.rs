@@ -19,16 +19,16 @@
 //! assert!(rrr3::geometry::closure::loop_residual(&m, &q) < 1e-15);
 //! ```
 
-pub use rrr3_geometry as geometry;
-pub use rrr3_velocity as velocity;
-pub use rrr3_dynamics as dynamics;
 pub use rrr3_control as control;
-pub use rrr3_sim as sim;
+pub use rrr3_dynamics as dynamics;
+pub use rrr3_geometry as geometry;
 pub use rrr3_plot as plot;
+pub use rrr3_sim as sim;
+pub use rrr3_velocity as velocity;
 
 /// Reference problems shared by tests, examples and benches (SPEC §8).
 pub mod reference {
-    use rrr3_geometry::{inverse_kinematics, Configuration, Manipulator, Pose, WorkingMode};
+    use rrr3_geometry::{Configuration, Manipulator, Pose, WorkingMode, inverse_kinematics};
 
     /// The paper's start pose: `(0.23, 0.20, α = 0)` (SPEC §8).
     pub const PAPER_START_POSE: Pose = Pose {

@@ -120,7 +120,11 @@ fn parse_values(text: &str) -> Result<Vec<f64>> {
             .trim()
             .parse()
             .map_err(|_| anyhow!("--values: {p:?} is not a number"))?;
-        if v.is_finite() { Ok(v) } else { bail!("--values: {p:?} is not finite") }
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            bail!("--values: {p:?} is not finite")
+        }
     };
     if text.contains(':') {
         let parts: Vec<&str> = text.split(':').collect();
@@ -186,7 +190,10 @@ fn cmd_sweep(a: &SweepArgs) -> Result<()> {
             s.e_max_m
         );
     }
-    let ok = pts.iter().filter(|p| p.summary.status == "completed").count();
+    let ok = pts
+        .iter()
+        .filter(|p| p.summary.status == "completed")
+        .count();
     eprintln!("rrr3: {ok} of {} runs completed", pts.len());
     if let Some(path) = &a.json {
         let v = json!({ "param": param.key(), "points": pts });
