@@ -29,4 +29,4 @@ pub use controller::{
     ControlInput, ControlOutput, Controller, FixedOrientation, Gains, MinimumNorm, TaskPriority,
 };
 pub use error::ControlError;
-pub use reference::{Primitive, RefPoint, Reference, Segment, Spline, TimeScaling};
+pub use reference::{Primitive, RefPoint, Reference, Segment, Side, Spline, TimeScaling};

@@ -20,6 +20,16 @@ pub struct RefPoint {
     pub a: Vector2<f64>,
 }
 
+/// Which one-sided limit to take where the reference acceleration jumps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Side {
+    /// The limit from before (`t → t⁻`).
+    Left,
+    /// The limit from after (`t → t⁺`), the default.
+    #[default]
+    Right,
+}
+
 /// How the path parameter runs from 0 to 1 over a segment.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum TimeScaling {
@@ -38,14 +48,23 @@ pub enum TimeScaling {
 }
 
 impl TimeScaling {
-    /// `(σ, σ', σ'')` at `u`: the polynomial on the closed interval `[0, 1]` (so the
-    /// one-sided acceleration at the start and end is the motion's, not the hold's), held
-    /// at 0 or 1 with zero rates outside.
+    /// `(σ, σ', σ'')` at `u`, the right-hand limit where the scaling's acceleration jumps
+    /// (at the start `u = 0` the motion's own acceleration, at the end `u = 1` the hold's
+    /// zero); see [`TimeScaling::eval_side`].
     pub fn eval(&self, u: f64) -> (f64, f64, f64) {
-        if u < 0.0 {
+        self.eval_side(u, Side::Right)
+    }
+
+    /// `(σ, σ', σ'')` at `u` from the given side. The values agree from both sides everywhere
+    /// except at the jumps of σ'' (the ends, and a trapezoid's switch points `f`, `1 − f`).
+    pub fn eval_side(&self, u: f64, side: Side) -> (f64, f64, f64) {
+        let right = side == Side::Right;
+        // `lt(a, b)`: "u is before b" from this side.
+        let before = |b: f64| if right { u < b } else { u <= b };
+        if before(0.0) {
             return (0.0, 0.0, 0.0);
         }
-        if u > 1.0 {
+        if !before(1.0) {
             return (1.0, 0.0, 0.0);
         }
         match *self {
@@ -62,9 +81,9 @@ impl TimeScaling {
             TimeScaling::Trapezoidal { accel_fraction: f } => {
                 let vmax = 1.0 / (1.0 - f);
                 let acc = vmax / f;
-                if u < f {
+                if before(f) {
                     (0.5 * acc * u * u, acc * u, acc)
-                } else if u <= 1.0 - f {
+                } else if before(1.0 - f) {
                     (0.5 * acc * f * f + vmax * (u - f), vmax, 0.0)
                 } else {
                     let w = 1.0 - u;
@@ -72,6 +91,14 @@ impl TimeScaling {
                 }
             }
             TimeScaling::Linear => (u, 1.0, 0.0),
+        }
+    }
+
+    /// The values of `u` in `[0, 1]` where σ'' jumps.
+    pub fn jumps(&self) -> &'static [f64] {
+        match *self {
+            TimeScaling::Quintic => &[],
+            _ => &[0.0, 1.0],
         }
     }
 
@@ -428,17 +455,24 @@ impl Reference {
         self.starts[last] + self.segments[last].duration_s
     }
 
-    /// `r1d`, `ṙ1d`, `r̈1d` at time `t` (clamped to the start before 0 and the end after).
+    /// `r1d`, `ṙ1d`, `r̈1d` at time `t` (held at the start before 0 and at the end after);
+    /// at a jump of r̈1d, the value just after it.
     pub fn at(&self, t: f64) -> RefPoint {
-        let k = self
-            .starts
-            .iter()
-            .rposition(|&s| s <= t)
-            .unwrap_or_default();
+        self.at_side(t, Side::Right)
+    }
+
+    /// As [`Reference::at`], choosing the one-sided limit at a jump of r̈1d (an integrator
+    /// stage that ends exactly on a breakpoint needs the value from before).
+    pub fn at_side(&self, t: f64, side: Side) -> RefPoint {
+        let k = match side {
+            Side::Right => self.starts.iter().rposition(|&s| s <= t),
+            Side::Left => self.starts.iter().rposition(|&s| s < t),
+        }
+        .unwrap_or_default();
         let seg = &self.segments[k];
         let big_t = seg.duration_s;
         let u = (t - self.starts[k]) / big_t;
-        let (s, ds, dds) = seg.scaling.eval(u);
+        let (s, ds, dds) = seg.scaling.eval_side(u, side);
         let (p, dp, ddp) = seg.path.eval(s);
         let sd = ds / big_t;
         let sdd = dds / (big_t * big_t);
@@ -450,6 +484,26 @@ impl Reference {
                 ddp[1] * sd * sd + dp[1] * sdd,
             ),
         }
+    }
+
+    /// The times in `(0, duration]` where r̈1d jumps (segment ends, trapezoid switches), in
+    /// order. A fixed-step integrator splits its steps there.
+    pub fn breakpoints(&self) -> Vec<f64> {
+        let mut out: Vec<f64> = Vec::new();
+        for (seg, &t0) in self.segments.iter().zip(&self.starts) {
+            let mut us: Vec<f64> = seg.scaling.jumps().to_vec();
+            if let TimeScaling::Trapezoidal { accel_fraction: f } = seg.scaling {
+                us.extend([f, 1.0 - f]);
+            }
+            for u in us {
+                let t = t0 + u * seg.duration_s;
+                if t > 0.0 && !out.iter().any(|&o| (o - t).abs() <= 1e-12 * (1.0 + t)) {
+                    out.push(t);
+                }
+            }
+        }
+        out.sort_by(f64::total_cmp);
+        out
     }
 
     /// Reads points from CSV text (`x_m,y_m` per line; a header line and `#` comments are
@@ -562,6 +616,16 @@ mod tests {
         // Holds the end point afterwards.
         assert_eq!(r.at(2.5).v, Vector2::zeros());
         assert_eq!(r.at(2.5).a, Vector2::zeros());
+        // At T: from the left the cubic's σ''(1) = −6, from the right the hold's zero.
+        let big_t0 = r.duration_s();
+        assert_eq!(r.at_side(big_t0, Side::Right).a, Vector2::zeros());
+        let left = r.at_side(big_t0, Side::Left).a.norm();
+        let expected_end = 0.07 * std::f64::consts::TAU * 6.0 / (big_t0 * big_t0);
+        assert!(
+            (left - expected_end).abs() < 1e-12,
+            "{left} vs {expected_end}"
+        );
+        assert_eq!(r.breakpoints(), vec![big_t0]);
         // The start is the motion's own one-sided acceleration (cubic: σ''(0) = 6), not the
         // hold's zero: an integrator's first stage sits exactly at t = 0.
         let big_t = r.duration_s();
@@ -571,6 +635,35 @@ mod tests {
             "{} vs {expected}",
             s.a.norm()
         );
+    }
+
+    #[test]
+    fn trapezoid_breakpoints_and_sides() {
+        let r = Reference::new(vec![Segment {
+            path: Primitive::Line {
+                from: [0.2, 0.2],
+                to: [0.3, 0.2],
+            },
+            scaling: TimeScaling::Trapezoidal {
+                accel_fraction: 0.25,
+            },
+            duration_s: 2.0,
+        }])
+        .unwrap();
+        assert_eq!(r.breakpoints(), vec![0.5, 1.5, 2.0]);
+        // At the end of the acceleration phase: accelerating from the left, cruising from the right.
+        assert!(r.at_side(0.5, Side::Left).a.x > 0.0);
+        assert_eq!(r.at_side(0.5, Side::Right).a.x, 0.0);
+        assert_eq!(r.at_side(1.5, Side::Left).a.x, 0.0);
+        assert!(r.at_side(1.5, Side::Right).a.x < 0.0);
+        // Positions and speeds agree from both sides.
+        for t in [0.5, 1.5, 2.0] {
+            let (a, b) = (r.at_side(t, Side::Left), r.at_side(t, Side::Right));
+            assert!(
+                (a.r - b.r).amax() < 1e-15 && (a.v - b.v).amax() < 1e-15,
+                "{t}"
+            );
+        }
     }
 
     #[test]

@@ -7,7 +7,7 @@
 use std::time::Instant;
 
 use nalgebra::{SVector, Vector3};
-use rrr3_control::{ControlError, ControlInput, ControlOutput, Controller, Reference};
+use rrr3_control::{ControlError, ControlInput, ControlOutput, Controller, Reference, Side};
 use rrr3_dynamics::{DynamicsError, Model, StepEval};
 use rrr3_geometry::{
     BranchOptions, Configuration, GeometryError, Pose, PotentialScale, WorkingMode,
@@ -490,11 +490,14 @@ impl Simulation {
         y: &State,
         hint: &Kinematics,
         held: Option<&ControlOutput>,
+        side: Side,
     ) -> Result<State, StopReason> {
-        self.stage_with(t, y, hint, held, true).map(|s| s.deriv)
+        self.stage_with(t, y, hint, held, true, side)
+            .map(|s| s.deriv)
     }
 
-    /// One classical RK4 step of size `h` from `(t, y)` with `k1` known.
+    /// One classical RK4 step of size `h` from `(t, y)` with `k1` known; `end_side` is the
+    /// side of the reference the last stage sees (`Left` when the step ends on a breakpoint).
     #[inline]
     fn rk4_step(
         &self,
@@ -504,10 +507,11 @@ impl Simulation {
         k1: &State,
         q0: &Kinematics,
         held: Option<&ControlOutput>,
+        end_side: Side,
     ) -> Result<State, StopReason> {
-        let k2 = self.derivative(t + 0.5 * h, &(y + k1 * (0.5 * h)), q0, held)?;
-        let k3 = self.derivative(t + 0.5 * h, &(y + k2 * (0.5 * h)), q0, held)?;
-        let k4 = self.derivative(t + h, &(y + k3 * h), q0, held)?;
+        let k2 = self.derivative(t + 0.5 * h, &(y + k1 * (0.5 * h)), q0, held, Side::Right)?;
+        let k3 = self.derivative(t + 0.5 * h, &(y + k2 * (0.5 * h)), q0, held, Side::Right)?;
+        let k4 = self.derivative(t + h, &(y + k3 * h), q0, held, end_side)?;
         Ok(y + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0))
     }
 
@@ -519,7 +523,7 @@ impl Simulation {
         hint: &Kinematics,
         held: Option<&ControlOutput>,
     ) -> Result<Stage, StopReason> {
-        self.stage_with(t, y, hint, held, false)
+        self.stage_with(t, y, hint, held, false, Side::Right)
     }
 
     /// A stage; `inner` marks an integrator's inner stage, whose FK may rotate the step
@@ -532,6 +536,7 @@ impl Simulation {
         hint: &Kinematics,
         held: Option<&ControlOutput>,
         inner: bool,
+        side: Side,
     ) -> Result<Stage, StopReason> {
         if !y.iter().all(|v| v.is_finite()) {
             return Err(StopReason::NonFiniteState { t_s: t });
@@ -556,7 +561,7 @@ impl Simulation {
                 // Zero-order hold: the torque is held; the error is re-evaluated for the record.
                 let mut c = *h;
                 let pc = self.model.centroid().position(&eval.vel.kin.trig);
-                let rp = self.reference.at(t);
+                let rp = self.reference.at_side(t, side);
                 c.error = nalgebra::Vector2::new(pc[0] - rp.r[0], pc[1] - rp.r[1]);
                 c
             }
@@ -565,7 +570,7 @@ impl Simulation {
                     model: &self.model,
                     eval: &eval,
                     theta_dot: &theta_dot,
-                    reference: self.reference.at(t),
+                    reference: self.reference.at_side(t, side),
                 };
                 self.controller.compute(&input).map_err(|e| match e {
                     ControlError::TaskSingular { det, .. } => {
@@ -725,6 +730,7 @@ impl Simulation {
         progress: &mut dyn FnMut(f64),
     ) -> StopReason {
         let n_steps = (self.settings.duration_s / dt).round() as usize;
+        let breaks = self.reference.breakpoints();
         let period = self.sample_period();
         let mut held: Option<ControlOutput> = period.map(|_| cur.ctrl);
         let mut next_sample = period.unwrap_or(f64::INFINITY);
@@ -736,7 +742,31 @@ impl Simulation {
             }
             let h = held.as_ref();
             out.evaluations += 4;
-            let y1 = match self.rk4_step(t, dt, &y, &cur.deriv, &cur.eval.vel.kin, h) {
+            // A jump of the reference acceleration inside the step: split the step there, so
+            // that RK4 never integrates across a discontinuity of its right-hand side.
+            let y1 = match breaks
+                .iter()
+                .find(|&&b| b > t + 1e-9 * dt && b < t1 - 1e-9 * dt)
+            {
+                None => self.rk4_step(t, dt, &y, &cur.deriv, &cur.eval.vel.kin, h, Side::Right),
+                Some(&tb) => {
+                    out.evaluations += 4;
+                    self.rk4_step(t, tb - t, &y, &cur.deriv, &cur.eval.vel.kin, h, Side::Left)
+                        .and_then(|ya| {
+                            let mid = self.stage(tb, &ya, &cur.eval.vel.kin, h)?;
+                            self.rk4_step(
+                                tb,
+                                t1 - tb,
+                                &ya,
+                                &mid.deriv,
+                                &mid.eval.vel.kin,
+                                h,
+                                Side::Right,
+                            )
+                        })
+                }
+            };
+            let y1 = match y1 {
                 Ok(v) => v,
                 Err(stop) => return stop,
             };
@@ -825,6 +855,7 @@ impl Simulation {
             -1.0 / 40.0,
         ];
         let t_end = self.settings.duration_s;
+        let breaks = self.reference.breakpoints();
         let period = self.sample_period();
         let mut held: Option<ControlOutput> = period.map(|_| cur.ctrl);
         let mut next_sample = period.unwrap_or(f64::INFINITY);
@@ -839,7 +870,12 @@ impl Simulation {
                 last_progress = t;
             }
             // Land exactly on the output grid, the control samples and the end.
-            let limit = next_out.min(next_sample).min(t_end);
+            let next_break = breaks
+                .iter()
+                .copied()
+                .find(|&b| b > t + 1e-12)
+                .unwrap_or(f64::INFINITY);
+            let limit = next_out.min(next_sample).min(t_end).min(next_break);
             let mut hs = h.min(max_step);
             let clipped = t + hs >= limit - 1e-12;
             if clipped {
@@ -858,7 +894,20 @@ impl Simulation {
                 let ti = t + C[i] * hs;
                 // The last stage is at the new point: the controller samples there if due.
                 let at_sample = i == 6 && (t + hs) >= next_sample - 1e-12;
-                match self.stage(ti, &yi, q0, if at_sample { None } else { hold }) {
+                // A step that ends on a breakpoint sees the reference from before it.
+                let side = if i == 6 && (t + hs) >= next_break - 1e-12 {
+                    Side::Left
+                } else {
+                    Side::Right
+                };
+                match self.stage_with(
+                    ti,
+                    &yi,
+                    q0,
+                    if at_sample { None } else { hold },
+                    false,
+                    side,
+                ) {
                     Ok(s) => {
                         k[i] = s.deriv;
                         if i == 6 {
@@ -912,6 +961,15 @@ impl Simulation {
                     while next_sample <= t + 1e-12 {
                         next_sample += p;
                     }
+                }
+                if t >= next_break - 1e-12 {
+                    // No first-same-as-last across a breakpoint: the next step starts from the
+                    // reference's value after it.
+                    match self.stage(t, &y, &cur.eval.vel.kin, held.as_ref()) {
+                        Ok(s) => cur = s,
+                        Err(stop) => return stop,
+                    }
+                    out.evaluations += 1;
                 }
                 if t >= next_out - 1e-12 || t >= t_end - 1e-12 {
                     out.records.push(self.record(t, &y, &cur));
