@@ -11,7 +11,7 @@
 //! | sim | [`sim`] | RK4 / Dormand–Prince runner, ZOH control, scenarios, CSV/JSON outputs |
 //! | plot | [`plot`] | run figures (the paper's figs. 2, 4–10), the singularity atlas, GIF animation |
 //!
-//! and [`reference`] holds the reference problems (the paper's manipulator, start pose and
+//! and [`reference`](mod@reference) holds the reference problems (the paper's manipulator, start pose and
 //! circle) that the tests, examples and benches share.
 //!
 //! ```
