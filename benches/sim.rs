@@ -31,13 +31,16 @@ use rrr3::velocity::Kinematics;
 const STEP_AT_S: f64 = 0.5;
 
 /// One evaluation of the closed loop's derivative at `(t, y)`, FK predicted from `hint`.
-fn stage(sim: &Simulation, t: f64, y: &State, hint: &Kinematics) -> (StepEval, State) {
+/// `inner` marks an inner RK4 stage, whose FK rotates the step start's trig (as the runner's).
+fn stage(sim: &Simulation, t: f64, y: &State, hint: &Kinematics, inner: bool) -> (StepEval, State) {
     let theta = Vector3::new(y[0], y[1], y[2]);
     let theta_dot = Vector3::new(y[3], y[4], y[5]);
     let s = &sim.settings;
+    let mut branch = s.branch;
+    branch.incremental_trig = inner;
     let eval = sim
         .model
-        .evaluate_from(hint, &theta, &theta_dot, s.potential, &s.branch)
+        .evaluate_from(hint, &theta, &theta_dot, s.potential, &branch)
         .expect("regular configuration");
     assert!(
         eval.vel.kin.s.abs() >= s.s_stop,
@@ -73,11 +76,12 @@ fn rk4_step(
     q0: &Kinematics,
     k1: &State,
 ) -> (State, StepEval, State) {
-    let (_, k2) = stage(sim, t + 0.5 * dt, &(y + k1 * (0.5 * dt)), q0);
-    let (_, k3) = stage(sim, t + 0.5 * dt, &(y + k2 * (0.5 * dt)), q0);
-    let (e4, k4) = stage(sim, t + dt, &(y + k3 * dt), q0);
+    let (_, k2) = stage(sim, t + 0.5 * dt, &(y + k1 * (0.5 * dt)), q0, true);
+    let (_, k3) = stage(sim, t + 0.5 * dt, &(y + k2 * (0.5 * dt)), q0, true);
+    let (_, k4) = stage(sim, t + dt, &(y + k3 * dt), q0, true);
     let y1 = y + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0);
-    let (e1, k1_next) = stage(sim, t + dt, &y1, &e4.vel.kin);
+    // The step's end: predicted from the step start, with fresh sin_cos (as the runner).
+    let (e1, k1_next) = stage(sim, t + dt, &y1, q0, false);
     (y1, e1, k1_next)
 }
 
@@ -105,7 +109,7 @@ fn sim_benches(c: &mut Criterion) {
     // The replica against the runner: one step from the start.
     let y0 = state_of(&sim.start.theta, &sim.theta_dot0, 0.0);
     let kin0 = Kinematics::new(sim.model.manipulator(), &sim.start).expect("regular start");
-    let (ev0, k1) = stage(&sim, 0.0, &y0, &kin0);
+    let (ev0, k1) = stage(&sim, 0.0, &y0, &kin0, false);
     let (y1, _, _) = rk4_step(&sim, dt, 0.0, &y0, &ev0.vel.kin, &k1);
     let mut one = sc.clone();
     one.run.duration_s = dt;
@@ -125,7 +129,7 @@ fn sim_benches(c: &mut Criterion) {
     let last = run.records.last().expect("records");
     let y = state_of(&last.config.theta, &last.theta_dot, last.work_j);
     let q = Kinematics::new(sim.model.manipulator(), &last.config).expect("regular");
-    let (ev, k1) = stage(&sim, last.t_s, &y, &q);
+    let (ev, k1) = stage(&sim, last.t_s, &y, &q, false);
     let q = ev.vel.kin;
 
     let mut g = c.benchmark_group("sim");
