@@ -628,6 +628,10 @@ fn number_spans(text: &str) -> Vec<(usize, usize)> {
 
 fn apply(text: &str, m: &Mutation) -> String {
     let lines: Vec<&str> = text.lines().collect();
+    if lines.is_empty() && matches!(m, Mutation::DeleteLine(_) | Mutation::DuplicateLine(_)) {
+        // An earlier mutation (a truncation) left nothing to delete or duplicate.
+        return text.to_string();
+    }
     match *m {
         Mutation::DeleteLine(i) => {
             let k = i % lines.len();

@@ -474,6 +474,10 @@ fn follow_once(
     info: &mut FkInfo,
 ) -> Result<(Configuration, Trig), GeometryError> {
     let dtheta = (theta - prev.theta).map(crate::wrap_angle);
+    // The start's trig when this call computed it afresh (no predictor given): rotating it by
+    // the step is exact to rounding and cannot accumulate, so the predicted point needs no
+    // new sin_cos.
+    let mut fresh_start: Option<Trig> = None;
     let (dphi, s_before, mode_before) = match predictor {
         Some(p) => (p.j_phi_theta * dtheta, p.s, p.mode),
         None => {
@@ -490,6 +494,7 @@ fn follow_once(
                 return Err(singular);
             };
             let x = solver.solve(&(j_eta_theta(m, &tp) * dtheta));
+            fresh_start = Some(tp);
             (-x, s_before, WorkingMode::of_trig(&tp))
         }
     };
@@ -505,9 +510,14 @@ fn follow_once(
         phi: Vector3::new(predicted[0], predicted[1], predicted[2]),
         alpha: predicted[3],
     };
-    let mut t = match predictor {
-        Some(p) if opts.incremental_trig => {
-            let mut t = *p.trig;
+    let start_trig = match (predictor, &fresh_start) {
+        (Some(p), _) if opts.incremental_trig => Some(p.trig),
+        (None, Some(t)) => Some(t),
+        _ => None,
+    };
+    let mut t = match start_trig {
+        Some(start) => {
+            let mut t = *start;
             for k in 0..3 {
                 t.rotate(k, q.theta[k], dtheta[k]);
                 t.rotate(3 + k, q.phi[k], dphi[k]);
