@@ -29,20 +29,6 @@ const SEED: u64 = 0x3_5EED;
 /// Size of the step's Δθ per component, rad (a 1 ms step at ~0.1 rad/s).
 const DTHETA_RAD: f64 = 1e-4;
 
-/// A seeded Δθ with components in `±DTHETA_RAD` (SplitMix64, so no extra dependency).
-fn seeded_dtheta(seed: u64) -> Vector3<f64> {
-    let mut state = seed;
-    let mut next = || {
-        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    };
-    Vector3::new(next(), next(), next()) * DTHETA_RAD
-}
-
 fn dynamics(c: &mut Criterion) {
     let (m, q0) = rrr3::reference::paper_start();
     let model = Model::new(m.clone());
@@ -66,7 +52,7 @@ fn dynamics(c: &mut Criterion) {
 fn step(c: &mut Criterion) {
     let (m, q0) = rrr3::reference::paper_start();
     let model = Model::new(m);
-    let theta = q0.theta + seeded_dtheta(SEED);
+    let theta = q0.theta + rrr3::reference::seeded_dtheta(SEED, DTHETA_RAD);
     let theta_dot = Vector3::from(THETA_DOT);
     let tau = Vector3::from(TAU);
     let opts = BranchOptions::default();

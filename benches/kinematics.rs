@@ -26,23 +26,9 @@ const SEED: u64 = 0x4B1_5EED;
 /// Size of the step's Δθ per component, rad (1e-4 s at ~1 rad/s).
 const DTHETA_RAD: f64 = 1e-4;
 
-/// A seeded Δθ with components in `±DTHETA_RAD` (SplitMix64, so no extra dependency).
-fn seeded_dtheta(seed: u64) -> Vector3<f64> {
-    let mut state = seed;
-    let mut next = || {
-        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    };
-    Vector3::new(next(), next(), next()) * DTHETA_RAD
-}
-
 fn geometry(c: &mut Criterion) {
     let (m, q) = rrr3::reference::paper_start();
-    let theta = q.theta + seeded_dtheta(SEED);
+    let theta = q.theta + rrr3::reference::seeded_dtheta(SEED, DTHETA_RAD);
     let opts = BranchOptions::default();
     // The case must be what it claims: one step that converges without halving.
     let (_, info) = follow_branch(&m, &q, &theta, &opts).expect("a 1e-4 rad step follows");

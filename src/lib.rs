@@ -37,6 +37,22 @@ pub mod reference {
         alpha_rad: 0.0,
     };
 
+    /// A seeded active-angle step with components in `±size_rad` (SplitMix64, so no extra
+    /// dependency): the Δθ of one simulation step, for benches that must not depend on a
+    /// random generator's version.
+    pub fn seeded_dtheta(seed: u64, size_rad: f64) -> nalgebra::Vector3<f64> {
+        let mut state = seed;
+        let mut next = || {
+            state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = state;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^= z >> 31;
+            (z >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        nalgebra::Vector3::new(next(), next(), next()) * size_rad
+    }
+
     /// The paper's manipulator and its start configuration (IK of [`PAPER_START_POSE`] in the
     /// preset working mode `+-+`).
     pub fn paper_start() -> (Manipulator, Configuration) {

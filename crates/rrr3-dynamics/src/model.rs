@@ -165,39 +165,20 @@ impl Model {
             mass_kg: b.mass_kg,
             inertia_kg_m2: b.inertia_kg_m2,
         };
-        let bodies = [
-            mk(
-                BodyId::Active(0),
-                [manip.l(0) / 2.0, 0.0],
-                spec.active_body[0],
+        // Uniform links: mass centres at their midpoints; the platform's at its centroid.
+        let bodies: [MassBody; 7] = std::array::from_fn(|k| match k {
+            0..3 => mk(
+                BodyId::Active(k),
+                [manip.l(k) / 2.0, 0.0],
+                spec.active_body[k],
             ),
-            mk(
-                BodyId::Active(1),
-                [manip.l(1) / 2.0, 0.0],
-                spec.active_body[1],
+            3..6 => mk(
+                BodyId::Passive(k - 3),
+                [manip.r(k - 3) / 2.0, 0.0],
+                spec.passive_body[k - 3],
             ),
-            mk(
-                BodyId::Active(2),
-                [manip.l(2) / 2.0, 0.0],
-                spec.active_body[2],
-            ),
-            mk(
-                BodyId::Passive(0),
-                [manip.r(0) / 2.0, 0.0],
-                spec.passive_body[0],
-            ),
-            mk(
-                BodyId::Passive(1),
-                [manip.r(1) / 2.0, 0.0],
-                spec.passive_body[1],
-            ),
-            mk(
-                BodyId::Passive(2),
-                [manip.r(2) / 2.0, 0.0],
-                spec.passive_body[2],
-            ),
-            mk(BodyId::Platform, manip.centroid_local(), spec.platform_body),
-        ];
+            _ => mk(BodyId::Platform, manip.centroid_local(), spec.platform_body),
+        });
         let centroid = PointChain::centroid(&manip);
         Self {
             manip,
