@@ -422,6 +422,19 @@ impl Model {
     }
 }
 
+/// `NonFiniteInput` for a NaN or infinite θ or θ̇ (they would otherwise surface as a
+/// misleading "singular" much later).
+#[inline]
+fn check_state(theta: &Vector3<f64>, theta_dot: &Vector3<f64>) -> Result<(), DynamicsError> {
+    if !theta.iter().all(|v| v.is_finite()) {
+        return Err(DynamicsError::NonFiniteInput { what: "theta" });
+    }
+    if !theta_dot.iter().all(|v| v.is_finite()) {
+        return Err(DynamicsError::NonFiniteInput { what: "theta_dot" });
+    }
+    Ok(())
+}
+
 /// Everything one evaluation of the per-step hot path computes.
 #[derive(Debug, Clone)]
 pub struct StepEval {
@@ -451,12 +464,7 @@ impl Model {
         scale: PotentialScale,
         opts: &BranchOptions,
     ) -> Result<StepEval, DynamicsError> {
-        if !theta.iter().all(|v| v.is_finite()) {
-            return Err(DynamicsError::NonFiniteInput { what: "theta" });
-        }
-        if !theta_dot.iter().all(|v| v.is_finite()) {
-            return Err(DynamicsError::NonFiniteInput { what: "theta_dot" });
-        }
+        check_state(theta, theta_dot)?;
         let (config, fk) = follow_branch(&self.manip, prev, theta, opts)?;
         let vel = VelocitySet::new(&self.manip, &self.centroid, &config, theta_dot, scale)?;
         let reduced = self.reduced(&vel.kin, &vel.rates);
@@ -482,12 +490,7 @@ impl Model {
         scale: PotentialScale,
         opts: &BranchOptions,
     ) -> Result<StepEval, DynamicsError> {
-        if !theta.iter().all(|v| v.is_finite()) {
-            return Err(DynamicsError::NonFiniteInput { what: "theta" });
-        }
-        if !theta_dot.iter().all(|v| v.is_finite()) {
-            return Err(DynamicsError::NonFiniteInput { what: "theta_dot" });
-        }
+        check_state(theta, theta_dot)?;
         let (config, trig, fk) =
             follow_branch_with(&self.manip, &prev.config, prev.predictor(), theta, opts)?;
         let kin = Kinematics::with_trig(&self.manip, &config, trig, opts.s_threshold)?;
