@@ -394,7 +394,7 @@ fn stop_from_geometry(
 }
 
 impl Simulation {
-    /// Builds a simulation starting at rest... or at `theta_dot0`, from the IK of
+    /// Builds a simulation that starts with active rates `theta_dot0` at the IK of
     /// `start_pose` in `mode`.
     ///
     /// # Errors

@@ -676,10 +676,8 @@ impl Scenario {
         Ok(())
     }
 
-    /// The manipulator of the scenario.
-    ///
-    /// # Errors
-    /// [`SimError::Geometry`] (e.g. a degenerate base).
+    /// The scenario's mechanism as a (not yet validated) specification; see
+    /// [`Scenario::manipulator`] for the validated one.
     pub fn manipulator_spec(&self) -> ManipulatorSpec {
         let m = &self.manipulator;
         let body = |mass: f64, inertia: f64| Body {
