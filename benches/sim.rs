@@ -51,6 +51,7 @@ fn stage(sim: &Simulation, t: f64, y: &State, hint: &Kinematics, inner: bool) ->
         eval: &eval,
         theta_dot: &theta_dot,
         reference: sim.reference.at(t),
+        t_s: t,
     };
     let ctrl = sim.controller.compute(&input).expect("regular task");
     let acc = eval.reduced.forward(&ctrl.tau).expect("regular model");

@@ -20,7 +20,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let n = ((hi - lo) / step).round() as usize;
     let ks: Vec<f64> = (0..=n).map(|i| lo + step * i as f64).collect();
     let mut sc = Scenario::paper();
-    sc.controller.null_damping_per_s = damping;
+    sc.controller.null_damping_per_s = Some(damping);
     let pts = sweep(&sc, Path::new("."), SweepParam::KNm, &ks)?;
     println!("null-space damping {damping} 1/s");
     println!(

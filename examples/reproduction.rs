@@ -58,7 +58,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     sc.plant.platform_mass_scale = 1.2;
     cases.push(("paper, plant platform 20 % heavier".into(), sc));
     let mut sc = paper.clone();
-    sc.controller.null_damping_per_s = 5.0;
+    sc.controller.null_damping_per_s = Some(5.0);
     cases.push((
         "paper + null-space damping 5 /s (beyond the paper)".into(),
         sc,

@@ -155,7 +155,7 @@ fn cmd_sweep(a: &SweepArgs) -> Result<()> {
     let values = parse_values(&a.values)?;
     let (mut sc, base) = load_scenario(a.config.as_deref())?;
     if let Some(d) = a.null_damping {
-        sc.controller.null_damping_per_s = d;
+        sc.controller.null_damping_per_s = Some(d);
     }
     sc.validate()?;
     eprintln!(
@@ -208,6 +208,9 @@ enum CliController {
     Paper,
     NoAvoidance,
     FixedOrientation,
+    Servo,
+    Barrier,
+    Planned,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -577,6 +580,9 @@ fn apply_overrides(sc: &mut Scenario, a: &RunArgs) -> Result<()> {
             CliController::Paper => ControllerKind::Paper,
             CliController::NoAvoidance => ControllerKind::NoAvoidance,
             CliController::FixedOrientation => ControllerKind::FixedOrientation,
+            CliController::Servo => ControllerKind::Servo,
+            CliController::Barrier => ControllerKind::Barrier,
+            CliController::Planned => ControllerKind::Planned,
         };
     }
     if let Some(dt) = a.dt {
@@ -717,6 +723,17 @@ fn controller_label(sc: &Scenario) -> String {
         ),
         ControllerKind::NoAvoidance => "no-avoidance controller".into(),
         ControllerKind::FixedOrientation => "fixed-orientation controller".into(),
+        ControllerKind::Servo => format!("orientation servo, k = {} N·m", c.k_nm),
+        ControllerKind::Barrier => format!(
+            "log-barrier controller, k = {} N·m, c = {} /s",
+            c.k_nm,
+            c.null_damping_per_s
+                .unwrap_or(rrr3_sim::BARRIER_NULL_DAMPING_PER_S)
+        ),
+        ControllerKind::Planned => format!(
+            "planned (corridor, ρ = {} rad/m)",
+            sc.corridor.max_turn_rad_per_m
+        ),
     }
 }
 
@@ -727,6 +744,9 @@ fn run_label(sc: &Scenario) -> &'static str {
         ControllerKind::Paper => "with avoidance at k = 0",
         ControllerKind::NoAvoidance => "without avoidance",
         ControllerKind::FixedOrientation => "at fixed orientation",
+        ControllerKind::Servo => "with the orientation servo",
+        ControllerKind::Barrier => "with the log barrier",
+        ControllerKind::Planned => "along the planned corridor",
     }
 }
 

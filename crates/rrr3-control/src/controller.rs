@@ -4,7 +4,7 @@ use nalgebra::{Matrix2, Matrix2x3, Matrix3, Vector2, Vector3};
 use rrr3_dynamics::{Model, StepEval};
 use rrr3_geometry::PotentialScale;
 
-use crate::{ControlError, RefPoint};
+use crate::{AlphaPlan, AlphaRef, ControlError, RefPoint};
 
 /// PD gains of the task-space error dynamics `ë + Kv·ė + Kp·e = 0` (eq. 32), with
 /// `Kp = kp·I`, `Kv = kv·I`.
@@ -41,6 +41,8 @@ pub struct ControlInput<'a> {
     pub theta_dot: &'a Vector3<f64>,
     /// The reference at this instant.
     pub reference: RefPoint,
+    /// The time, seconds (for controllers that follow a plan in time).
+    pub t_s: f64,
 }
 
 /// A controller's output and its parts.
@@ -69,7 +71,7 @@ pub trait Controller: Send + Sync {
     fn compute(&self, input: &ControlInput<'_>) -> Result<ControlOutput, ControlError>;
 }
 
-fn tracking_terms(input: &ControlInput<'_>) -> (Vector2<f64>, Vector2<f64>) {
+pub(crate) fn tracking_terms(input: &ControlInput<'_>) -> (Vector2<f64>, Vector2<f64>) {
     let pc = input.model.centroid().position(&input.eval.vel.kin.trig);
     let e = Vector2::new(pc[0], pc[1]) - input.reference.r;
     let ed = input.eval.vel.j1 * input.theta_dot - input.reference.v;
@@ -77,21 +79,21 @@ fn tracking_terms(input: &ControlInput<'_>) -> (Vector2<f64>, Vector2<f64>) {
 }
 
 /// The tracking task's pieces (eq. 34).
-struct Tracking {
+pub(crate) struct Tracking {
     /// `J1`.
-    j1: Matrix2x3<f64>,
+    pub(crate) j1: Matrix2x3<f64>,
     /// `J1# = J1ᵀ (J1 J1ᵀ)⁻¹`.
-    pinv: nalgebra::Matrix3x2<f64>,
+    pub(crate) pinv: nalgebra::Matrix3x2<f64>,
     /// `θ̈t = J1#·h1`.
-    acc: Vector3<f64>,
+    pub(crate) acc: Vector3<f64>,
     /// `e`.
-    e: Vector2<f64>,
+    pub(crate) e: Vector2<f64>,
     /// `ė`.
-    ed: Vector2<f64>,
+    pub(crate) ed: Vector2<f64>,
 }
 
 /// `J1# = J1ᵀ (J1 J1ᵀ)⁻¹` (Moore–Penrose) and `θ̈t = J1#·h1` of eq. 34.
-fn tracking_acceleration(
+pub(crate) fn tracking_acceleration(
     input: &ControlInput<'_>,
     gains: &Gains,
 ) -> Result<Tracking, ControlError> {
@@ -151,25 +153,68 @@ impl Controller for TaskPriority {
         "paper"
     }
     fn compute(&self, input: &ControlInput<'_>) -> Result<ControlOutput, ControlError> {
-        let Tracking {
-            j1,
-            pinv,
-            acc: acc_t,
-            e,
-            ed,
-        } = tracking_acceleration(input, &self.gains)?;
-        let red = &input.eval.reduced;
         let tau_s = input.eval.vel.dp_dtheta.transpose() * self.k_nm;
-        let acc_s = red.forward(&tau_s)? - input.theta_dot * self.null_damping_per_s;
-        let null = Matrix3::identity() - pinv * j1;
-        let theta_ddot = acc_t + null * acc_s;
-        Ok(ControlOutput {
-            tau: red.inverse(&theta_ddot),
-            tau_s,
-            theta_ddot,
-            error: e,
-            error_rate: ed,
-        })
+        task_priority(input, &self.gains, tau_s, self.null_damping_per_s)
+    }
+}
+
+/// Eq. 42 with computed torque for a given second-task torque τs:
+/// `θ̈ = J1#·h1 + (I − J1#·J1)·(Mθ⁻¹(τs − Cθ·θ̇) − c·θ̇)`, `τ = Mθ·θ̈ + Cθ·θ̇`.
+fn task_priority(
+    input: &ControlInput<'_>,
+    gains: &Gains,
+    tau_s: Vector3<f64>,
+    null_damping_per_s: f64,
+) -> Result<ControlOutput, ControlError> {
+    let Tracking {
+        j1,
+        pinv,
+        acc: acc_t,
+        e,
+        ed,
+    } = tracking_acceleration(input, gains)?;
+    let red = &input.eval.reduced;
+    let acc_s = red.forward(&tau_s)? - input.theta_dot * null_damping_per_s;
+    let null = Matrix3::identity() - pinv * j1;
+    let theta_ddot = acc_t + null * acc_s;
+    Ok(ControlOutput {
+        tau: red.inverse(&theta_ddot),
+        tau_s,
+        theta_ddot,
+        error: e,
+        error_rate: ed,
+    })
+}
+
+/// The paper's task-priority structure (eq. 42) with a logarithmic barrier as the second
+/// task's potential: `P = log|det Jηφ|`, whose gradient is `∂P/∂θ = (∂S/∂θ)/S`. It grows
+/// without bound as `S → 0`, where the paper's `|det Jηφ|` has a gradient that stays finite.
+///
+/// The torque is `τs = k·f·(∂S/∂θ)/S` with `f` the factor of the chosen
+/// [`PotentialScale`] (`a·r³` for `P = |det Jηφ|`), so that at `|S| = 1` it equals the
+/// paper's `k·∂P/∂θ` and the same k means the same thing. Null-space damping is on by
+/// default (2 /s in the scenario presets).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LogBarrier {
+    /// Tracking gains.
+    pub gains: Gains,
+    /// Barrier gain `k`, N·m (at |S| = 1 the same torque as the paper's law at this k).
+    pub k_nm: f64,
+    /// Scale factor of the gradient (the paper's `|det Jηφ|` scale gives `a·r³`).
+    pub scale: PotentialScale,
+    /// Null-space damping `c`, 1/s.
+    pub null_damping_per_s: f64,
+}
+
+impl Controller for LogBarrier {
+    fn name(&self) -> &'static str {
+        "barrier"
+    }
+    fn compute(&self, input: &ControlInput<'_>) -> Result<ControlOutput, ControlError> {
+        let kin = &input.eval.vel.kin;
+        let grad = kin.ds_dtheta() / kin.s;
+        let tau_s = grad.transpose() * (self.k_nm * self.scale.factor(input.model.manipulator()));
+        task_priority(input, &self.gains, tau_s, self.null_damping_per_s)
     }
 }
 
@@ -215,40 +260,82 @@ impl Controller for FixedOrientation {
         "fixed-orientation"
     }
     fn compute(&self, input: &ControlInput<'_>) -> Result<ControlOutput, ControlError> {
-        let vel = &input.eval.vel;
-        let (e, ed) = tracking_terms(input);
-        let j_alpha = vel.kin.j_phi_theta.row(3);
-        let mut j = Matrix3::zeros();
-        j.fixed_view_mut::<2, 3>(0, 0).copy_from(&vel.j1);
-        j.row_mut(2).copy_from(&j_alpha);
-        let ea = input.eval.config.alpha - self.alpha_ref_rad;
-        let ead = (j_alpha * input.theta_dot)[0];
-        let bias = Vector3::new(
-            vel.j1_dot_theta_dot[0],
-            vel.j1_dot_theta_dot[1],
-            vel.rates.jdot_q_theta_theta_dot[6],
-        );
-        let g = &self.gains;
-        let h = Vector3::new(
-            input.reference.a[0] - g.kv * ed[0] - g.kp * e[0],
-            input.reference.a[1] - g.kv * ed[1] - g.kp * e[1],
-            -g.kv * ead - g.kp * ea,
-        ) - bias;
-        let det = j.determinant();
-        let theta_ddot = j
-            .lu()
-            .solve(&h)
-            .filter(|x| x.iter().all(|v| v.is_finite()))
-            .ok_or(ControlError::TaskSingular {
-                det,
-                s_value: vel.kin.s,
-            })?;
-        Ok(ControlOutput {
-            tau: input.eval.reduced.inverse(&theta_ddot),
-            tau_s: Vector3::zeros(),
-            theta_ddot,
-            error: e,
-            error_rate: ed,
-        })
+        orientation_task(
+            input,
+            &self.gains,
+            &AlphaRef {
+                alpha_rad: self.alpha_ref_rad,
+                ..AlphaRef::default()
+            },
+        )
     }
+}
+
+/// Computed-torque tracking of `(x, y, α_plan(t))` on the full 3×3 task `[J1; Jα]`, with the
+/// plan's α̇ and α̈ fed forward: the controller with look-ahead. The plan is data (an
+/// [`AlphaPlan`]); where it comes from (the corridor of `rrr3-analysis`) is the caller's
+/// business.
+///
+/// τs is reported as the torque of the orientation task, `Mθ·(θ̈ − J1#·h1)`: the part of the
+/// acceleration beyond minimum-norm tracking, which lies in the null space of J1.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Planned {
+    /// Gains (the same kp, kv on x, y and α).
+    pub gains: Gains,
+    /// The orientation plan α(t).
+    pub plan: AlphaPlan,
+}
+
+impl Controller for Planned {
+    fn name(&self) -> &'static str {
+        "planned"
+    }
+    fn compute(&self, input: &ControlInput<'_>) -> Result<ControlOutput, ControlError> {
+        let mut out = orientation_task(input, &self.gains, &self.plan.at(input.t_s))?;
+        let t = tracking_acceleration(input, &self.gains)?;
+        out.tau_s = input.eval.reduced.m_theta * (out.theta_ddot - t.acc);
+        Ok(out)
+    }
+}
+
+/// The 3×3 task `[J1; Jα]·θ̈ = h` with `h = (r̈d, α̈ref) − Kv·ė − Kp·e − bias`.
+fn orientation_task(
+    input: &ControlInput<'_>,
+    g: &Gains,
+    aref: &AlphaRef,
+) -> Result<ControlOutput, ControlError> {
+    let vel = &input.eval.vel;
+    let (e, ed) = tracking_terms(input);
+    let j_alpha = vel.kin.j_phi_theta.row(3);
+    let mut j = Matrix3::zeros();
+    j.fixed_view_mut::<2, 3>(0, 0).copy_from(&vel.j1);
+    j.row_mut(2).copy_from(&j_alpha);
+    let ea = input.eval.config.alpha - aref.alpha_rad;
+    let ead = (j_alpha * input.theta_dot)[0] - aref.rate_rad_s;
+    let bias = Vector3::new(
+        vel.j1_dot_theta_dot[0],
+        vel.j1_dot_theta_dot[1],
+        vel.rates.jdot_q_theta_theta_dot[6],
+    );
+    let h = Vector3::new(
+        input.reference.a[0] - g.kv * ed[0] - g.kp * e[0],
+        input.reference.a[1] - g.kv * ed[1] - g.kp * e[1],
+        aref.accel_rad_s2 - g.kv * ead - g.kp * ea,
+    ) - bias;
+    let det = j.determinant();
+    let theta_ddot = j
+        .lu()
+        .solve(&h)
+        .filter(|x| x.iter().all(|v| v.is_finite()))
+        .ok_or(ControlError::TaskSingular {
+            det,
+            s_value: vel.kin.s,
+        })?;
+    Ok(ControlOutput {
+        tau: input.eval.reduced.inverse(&theta_ddot),
+        tau_s: Vector3::zeros(),
+        theta_ddot,
+        error: e,
+        error_rate: ed,
+    })
 }

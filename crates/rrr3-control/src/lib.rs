@@ -8,7 +8,15 @@
 //! 1. [`TaskPriority`]: the paper's task-priority law with singularity avoidance (eqs. 34, 39,
 //!    41, 42) and computed torque: `θ̈ = J1#·h1 + (I − J1#J1)·Mθ⁻¹(k·∂P/∂θ − Cθθ̇)`;
 //! 2. [`MinimumNorm`]: tracking only, `θ̈ = J1#·h1`;
-//! 3. [`FixedOrientation`]: computed-torque tracking of `(x, y, α0)`.
+//! 3. [`FixedOrientation`]: computed-torque tracking of `(x, y, α0)`;
+//!
+//! and three laws beyond the paper, which avoid singularities without tuning k:
+//!
+//! 4. [`Servo`]: reactive; turns α toward the nearest ridge of `|S|` on the current fibre
+//!    ([`nearest_ridge`]), imposed exactly through the null vector of J1;
+//! 5. [`LogBarrier`]: eq. 42 with the potential `P = log|det Jηφ|` and null-space damping;
+//! 6. [`Planned`]: look-ahead; tracks `(x, y, α_plan(t))` for an [`AlphaPlan`] given as data
+//!    (the corridor of `rrr3-analysis` makes one).
 //!
 //! Each returns the applied torque τ and the second task's torque τs separately. The layer
 //! knows nothing about integration or files (that is `rrr3-sim`).
@@ -23,10 +31,15 @@
 
 mod controller;
 mod error;
+mod plan;
 mod reference;
+mod servo;
 
 pub use controller::{
-    ControlInput, ControlOutput, Controller, FixedOrientation, Gains, MinimumNorm, TaskPriority,
+    ControlInput, ControlOutput, Controller, FixedOrientation, Gains, LogBarrier, MinimumNorm,
+    Planned, TaskPriority,
 };
 pub use error::ControlError;
+pub use plan::{AlphaPlan, AlphaRef};
 pub use reference::{Primitive, RefPoint, Reference, Segment, Side, Spline, TimeScaling};
+pub use servo::{Ridge, Servo, nearest_ridge};

@@ -33,8 +33,8 @@ pub use runner::{
     StopReason,
 };
 pub use scenario::{
-    ControllerConfig, ControllerKind, IntegratorConfig, IntegratorKind, ManipulatorConfig,
-    PAPER_TEMPLATE, PathConfig, PathKind, PlantConfig, PotentialKind, RunConfig, ScalingKind,
-    Scenario, StartConfig,
+    BARRIER_NULL_DAMPING_PER_S, ControllerConfig, ControllerKind, CorridorConfig, IntegratorConfig,
+    IntegratorKind, ManipulatorConfig, PAPER_TEMPLATE, PathConfig, PathKind, PlantConfig,
+    PotentialKind, RunConfig, ScalingKind, Scenario, StartConfig,
 };
 pub use sweep::{SweepParam, SweepPoint, sweep};

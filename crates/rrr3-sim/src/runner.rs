@@ -571,6 +571,7 @@ impl Simulation {
                     eval: &eval,
                     theta_dot: &theta_dot,
                     reference: self.reference.at_side(t, side),
+                    t_s: t,
                 };
                 self.controller.compute(&input).map_err(|e| match e {
                     ControlError::TaskSingular { det, .. } => {

@@ -7,8 +7,8 @@ use std::path::Path;
 
 use nalgebra::Vector3;
 use rrr3_control::{
-    Controller, FixedOrientation, Gains, MinimumNorm, Primitive, Reference, Segment, Spline,
-    TaskPriority, TimeScaling,
+    AlphaPlan, Controller, FixedOrientation, Gains, LogBarrier, MinimumNorm, Planned, Primitive,
+    Reference, Segment, Servo, Spline, TaskPriority, TimeScaling,
 };
 use rrr3_dynamics::Model;
 use rrr3_geometry::{
@@ -38,6 +38,8 @@ pub struct Scenario {
     pub run: RunConfig,
     /// Plant parameters differing from the controller's model (robustness studies).
     pub plant: PlantConfig,
+    /// The orientation corridor (for `rrr3 corridor` and the `planned` controller).
+    pub corridor: CorridorConfig,
 }
 
 /// The mechanism (SPEC §2). Defaults: the paper's manipulator with the equilateral base.
@@ -179,6 +181,34 @@ pub enum ControllerKind {
     NoAvoidance,
     /// Computed-torque tracking of (x, y, α0).
     FixedOrientation,
+    /// Beyond the paper: the orientation servo toward the nearest ridge of |S| (reactive).
+    Servo,
+    /// Beyond the paper: eq. 42 with the log barrier `P = log|det Jηφ|` and null-space damping.
+    Barrier,
+    /// Beyond the paper: tracks the corridor's orientation plan (look-ahead).
+    Planned,
+}
+
+impl ControllerKind {
+    /// The kebab-case name used in files and on the command line.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ControllerKind::Paper => "paper",
+            ControllerKind::NoAvoidance => "no-avoidance",
+            ControllerKind::FixedOrientation => "fixed-orientation",
+            ControllerKind::Servo => "servo",
+            ControllerKind::Barrier => "barrier",
+            ControllerKind::Planned => "planned",
+        }
+    }
+
+    /// Whether the law uses the gain `k_nm`.
+    pub fn uses_k(self) -> bool {
+        matches!(
+            self,
+            ControllerKind::Paper | ControllerKind::Servo | ControllerKind::Barrier
+        )
+    }
 }
 
 /// Scale of the potential.
@@ -209,8 +239,43 @@ pub struct ControllerConfig {
     /// Held orientation for `fixed-orientation`, radians; omitted: the start α.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub alpha_ref_rad: Option<f64>,
-    /// Null-space damping for `paper`, 1/s (beyond the paper; 0: the paper's law).
-    pub null_damping_per_s: f64,
+    /// Null-space damping for `paper` and `barrier`, 1/s (beyond the paper); omitted: 0 for
+    /// `paper` (the paper's law), 2 for `barrier`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub null_damping_per_s: Option<f64>,
+    /// Largest commanded α̇ of the `servo`, rad/s.
+    pub alpha_rate_max_rad_s: f64,
+    /// Orientations per turn of the `servo`'s fibre scan (a grid of 360°/scan_points).
+    pub scan_points: usize,
+}
+
+/// Default null-space damping of the `barrier` controller, 1/s.
+pub const BARRIER_NULL_DAMPING_PER_S: f64 = 2.0;
+
+/// The orientation corridor (`rrr3 corridor` and the `planned` controller).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CorridorConfig {
+    /// Largest platform turn per metre of path, rad/m (`|dα/ds| ≤ ρ`).
+    pub max_turn_rad_per_m: f64,
+    /// Optional confinement of α, radians `[lo, hi]`; omitted: α is free (periodic).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub alpha_range_rad: Option<[f64; 2]>,
+    /// Path samples of the grid.
+    pub path_samples: usize,
+    /// Orientation samples per turn of the grid.
+    pub alpha_samples: usize,
+}
+
+impl Default for CorridorConfig {
+    fn default() -> Self {
+        Self {
+            max_turn_rad_per_m: 30.0,
+            alpha_range_rad: None,
+            path_samples: 400,
+            alpha_samples: 720,
+        }
+    }
 }
 
 /// Integrator kinds.
@@ -332,7 +397,9 @@ impl Default for ControllerConfig {
             k_nm: 115.0,
             potential: PotentialKind::Det,
             alpha_ref_rad: None,
-            null_damping_per_s: 0.0,
+            null_damping_per_s: None,
+            alpha_rate_max_rad_s: 5.0,
+            scan_points: 720,
         }
     }
 }
@@ -406,6 +473,7 @@ impl Scenario {
             integrator: IntegratorConfig::default(),
             run: RunConfig::default(),
             plant: PlantConfig::default(),
+            corridor: CorridorConfig::default(),
         }
     }
 
@@ -518,11 +586,46 @@ impl Scenario {
         if let Some(a) = c.alpha_ref_rad {
             finite("controller.alpha_ref_rad", a)?;
         }
-        if !(c.null_damping_per_s.is_finite() && c.null_damping_per_s >= 0.0) {
+        if let Some(d) = c.null_damping_per_s
+            && !(d.is_finite() && d >= 0.0)
+        {
             return Err(range_err(
                 "controller.null_damping_per_s",
-                c.null_damping_per_s,
+                d,
                 "a finite number >= 0 (1/s)",
+            ));
+        }
+        positive("controller.alpha_rate_max_rad_s", c.alpha_rate_max_rad_s)?;
+        if !(8..=100_000).contains(&c.scan_points) {
+            return Err(range_err(
+                "controller.scan_points",
+                c.scan_points,
+                "an integer in 8 ..= 100000",
+            ));
+        }
+        let k = &self.corridor;
+        positive("corridor.max_turn_rad_per_m", k.max_turn_rad_per_m)?;
+        if let Some([lo, hi]) = k.alpha_range_rad
+            && !(lo.is_finite() && hi.is_finite() && lo < hi)
+        {
+            return Err(range_err(
+                "corridor.alpha_range_rad",
+                format!("[{lo}, {hi}]"),
+                "[lo, hi] with finite lo < hi, radians",
+            ));
+        }
+        if !(2..=4000).contains(&k.path_samples) {
+            return Err(range_err(
+                "corridor.path_samples",
+                k.path_samples,
+                "an integer in 2 ..= 4000",
+            ));
+        }
+        if !(8..=8000).contains(&k.alpha_samples) {
+            return Err(range_err(
+                "corridor.alpha_samples",
+                k.alpha_samples,
+                "an integer in 8 ..= 8000",
             ));
         }
         let g = &self.integrator;
@@ -842,8 +945,15 @@ impl Scenario {
         }
     }
 
-    /// The controller.
+    /// The controller. For `planned` see [`Scenario::controller_with`]: without a plan it
+    /// holds the start orientation.
     pub fn controller(&self) -> Box<dyn Controller> {
+        self.controller_with(None)
+    }
+
+    /// The controller, with the orientation plan that `planned` follows ([`Scenario::build`]
+    /// makes it from the corridor; ignored by the other kinds; `None`: hold the start α).
+    pub fn controller_with(&self, plan: Option<AlphaPlan>) -> Box<dyn Controller> {
         let c = &self.controller;
         let gains = Gains {
             kp: c.kp,
@@ -854,12 +964,28 @@ impl Scenario {
                 gains,
                 k_nm: c.k_nm,
                 scale: self.potential_scale(),
-                null_damping_per_s: c.null_damping_per_s,
+                null_damping_per_s: c.null_damping_per_s.unwrap_or(0.0),
+            }),
+            ControllerKind::Barrier => Box::new(LogBarrier {
+                gains,
+                k_nm: c.k_nm,
+                scale: self.potential_scale(),
+                null_damping_per_s: c.null_damping_per_s.unwrap_or(BARRIER_NULL_DAMPING_PER_S),
+            }),
+            ControllerKind::Servo => Box::new(Servo {
+                gains,
+                k_nm: c.k_nm,
+                alpha_rate_max_rad_s: c.alpha_rate_max_rad_s,
+                scan_points: c.scan_points,
             }),
             ControllerKind::NoAvoidance => Box::new(MinimumNorm { gains }),
             ControllerKind::FixedOrientation => Box::new(FixedOrientation {
                 gains,
                 alpha_ref_rad: c.alpha_ref_rad.unwrap_or(self.start.alpha_rad),
+            }),
+            ControllerKind::Planned => Box::new(Planned {
+                gains,
+                plan: plan.unwrap_or_else(|| AlphaPlan::constant(self.start.alpha_rad)),
             }),
         }
     }

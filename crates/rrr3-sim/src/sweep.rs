@@ -64,7 +64,7 @@ impl SweepParam {
         match self {
             SweepParam::KNm => sc.controller.k_nm = v,
             SweepParam::Kp => sc.controller.kp = v,
-            SweepParam::NullDamping => sc.controller.null_damping_per_s = v,
+            SweepParam::NullDamping => sc.controller.null_damping_per_s = Some(v),
             SweepParam::ControlRateHz => sc.run.control_rate_hz = v,
             SweepParam::PlatformMassScale => sc.plant.platform_mass_scale = v,
             SweepParam::LinkMassScale => sc.plant.link_mass_scale = v,
