@@ -55,3 +55,6 @@ pub use data::{RunData, RunStatus};
 pub use error::PlotError;
 pub use figures::{PAPER_SNAPSHOTS, RunContext, RunFigureOptions, Snapshots, write_run_figures};
 pub use render::{FigureFile, Formats};
+
+mod matrix;
+pub use matrix::{CellOutcome, ColumnGroup, SuccessMatrix, write_success_matrix};

@@ -162,6 +162,19 @@ pub enum StopReason {
         /// The step, seconds.
         h_s: f64,
     },
+    /// The `planned` controller found no orientation corridor: no orientation profile takes
+    /// the path through without meeting S = 0 (or leaving the reachable region), so the run
+    /// stops at t = 0. The fields say where the path is blocked.
+    NoCorridor {
+        /// Distance along the path of the blockage, metres.
+        s_m: f64,
+        /// Time at which the reference gets there, seconds.
+        t_s: f64,
+        /// The path point there, metres.
+        point_m: [f64; 2],
+        /// The best profile's orientation just before it, radians.
+        alpha_rad: f64,
+    },
 }
 
 impl StopReason {
@@ -177,6 +190,7 @@ impl StopReason {
             StopReason::TaskSingular { .. } => "task_singular",
             StopReason::NonFiniteState { .. } => "non_finite_state",
             StopReason::StepSizeTooSmall { .. } => "step_size_too_small",
+            StopReason::NoCorridor { .. } => "no_corridor",
         }
     }
 
@@ -223,6 +237,15 @@ impl StopReason {
             StopReason::StepSizeTooSmall { t_s, h_s } => {
                 format!("step size {h_s:.3e} s too small at t = {t_s:.4} s")
             }
+            StopReason::NoCorridor {
+                s_m,
+                t_s,
+                point_m,
+                alpha_rad,
+            } => format!(
+                "no orientation corridor: the path is blocked at s = {s_m:.4} m (t = {t_s:.4} s, point ({:.4}, {:.4}) m, best α before it {alpha_rad:.4} rad)",
+                point_m[0], point_m[1]
+            ),
         }
     }
 }
@@ -296,6 +319,9 @@ pub struct Simulation {
     pub fixed_alpha: Option<f64>,
     /// Settings.
     pub settings: RunSettings,
+    /// A stop known before the run starts (the `planned` controller without a corridor):
+    /// the run records t = 0 and stops with it.
+    pub blocked: Option<StopReason>,
 }
 
 struct Stage {
@@ -420,6 +446,7 @@ impl Simulation {
             theta_dot0,
             fixed_alpha,
             settings,
+            blocked: None,
         })
     }
 
@@ -688,7 +715,7 @@ impl Simulation {
         };
         out.evaluations += 1;
         out.records.push(self.record(0.0, &y0, &first));
-        if let Some(stop) = self.check_reference() {
+        if let Some(stop) = self.blocked.clone().or_else(|| self.check_reference()) {
             out.stop = stop;
             out.wall_time_s = clock.elapsed().as_secs_f64();
             return out;

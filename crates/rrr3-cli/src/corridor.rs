@@ -1,0 +1,218 @@
+//! `rrr3 corridor`: does an orientation profile exist that takes the path through, and with
+//! what margin?
+
+use std::io::Write as _;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{Context, Result, bail};
+use rrr3_analysis::corridor::{Corridor, CorridorGrid};
+use rrr3_geometry::WorkingMode;
+use rrr3_plot::{Formats, RunData, write_corridor_figure};
+use serde_json::json;
+
+use crate::load_scenario;
+
+#[derive(clap::Args)]
+pub(crate) struct CorridorArgs {
+    /// Scenario file (TOML) for the manipulator, working mode, path and start α; default:
+    /// the paper's.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Largest platform turn per metre of path, rad/m (overrides
+    /// `corridor.max_turn_rad_per_m`; default 30; the paper's circle: 2/R = 28.6).
+    #[arg(long, allow_hyphen_values = true)]
+    max_turn_rad_per_m: Option<f64>,
+    /// Working mode, e.g. `+-+`; default: the scenario's.
+    #[arg(long, allow_hyphen_values = true)]
+    mode: Option<String>,
+    /// Path samples of the grid (overrides `corridor.path_samples`).
+    #[arg(long)]
+    path_samples: Option<usize>,
+    /// Orientation samples per turn (overrides `corridor.alpha_samples`).
+    #[arg(long)]
+    alpha_samples: Option<usize>,
+    /// Print the result as JSON.
+    #[arg(long)]
+    json: bool,
+    /// Write `corridor.csv` and the figure (`corridor.svg`, `corridor.png`) here.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Draw the α a run took (a directory written by `rrr3 run`) on the figure.
+    #[arg(long)]
+    run: Option<PathBuf>,
+    /// PNG only (no SVG).
+    #[arg(long)]
+    png_only: bool,
+}
+
+fn write_profile_csv(path: &std::path::Path, g: &CorridorGrid) -> Result<()> {
+    let f = std::fs::File::create(path).with_context(|| format!("writing {}", path.display()))?;
+    let mut w = std::io::BufWriter::new(f);
+    writeln!(w, "s_m,t_s,x_m,y_m,alpha_rad,abs_s")?;
+    let mut buf = ryu::Buffer::new();
+    let mut line = String::with_capacity(6 * 24);
+    for p in &g.profile {
+        line.clear();
+        for (k, v) in [p.s_m, p.t_s, p.x_m, p.y_m, p.alpha_rad, p.abs_s].iter().enumerate() {
+            if k > 0 {
+                line.push(',');
+            }
+            line.push_str(buf.format_finite(if v.is_finite() { *v } else { 0.0 }));
+        }
+        writeln!(w, "{line}")?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
+fn json_of(c: &Corridor) -> serde_json::Value {
+    let g = &c.coarse;
+    let b = g.bottleneck;
+    json!({
+        "feasible": g.feasible,
+        "margin": g.margin,
+        "bottleneck": {
+            "s_m": b.s_m,
+            "t_s": b.t_s,
+            "x_m": b.x_m,
+            "y_m": b.y_m,
+            "alpha_rad": b.alpha_rad,
+        },
+        "fixed_orientation_min_abs_s": g.fixed_orientation_min_abs_s,
+        "grid": g.grid,
+        "max_turn_rad_per_m": c.max_turn_rad_per_m,
+        "converged": c.converged,
+        "margin_fine": c.margin_fine,
+        "grid_fine": [2 * g.grid[0] - 1, 2 * g.grid[1]],
+        "window_cells": g.window_cells,
+        "start_sign_of_s": g.start_sign,
+    })
+}
+
+fn print_summary(c: &Corridor, name: &str, mode: WorkingMode) {
+    let g = &c.coarse;
+    let b = g.bottleneck;
+    println!("scenario          {name} (working mode {mode})");
+    if g.feasible {
+        println!(
+            "corridor          exists: m* = {:.4} on {} × {}; {:.4} on {} × {} ({})",
+            g.margin,
+            g.grid[0],
+            g.grid[1],
+            c.margin_fine,
+            2 * g.grid[0] - 1,
+            2 * g.grid[1],
+            if c.converged {
+                "converged"
+            } else {
+                "NOT converged: refine the grid"
+            }
+        );
+        println!(
+            "bottleneck        s = {:.4} m (t = {:.4} s) at ({:.4}, {:.4}) m, α = {:.4} rad ({:.2}°), |S| = {:.4}",
+            b.s_m,
+            b.t_s,
+            b.x_m,
+            b.y_m,
+            b.alpha_rad,
+            b.alpha_rad.to_degrees(),
+            b.abs_s
+        );
+    } else {
+        println!(
+            "corridor          NONE: no orientation profile passes (checked on {} × {}; {} on the finer grid)",
+            g.grid[0],
+            g.grid[1],
+            if c.converged { "none" } else { "differs" }
+        );
+        println!(
+            "blocked at        s = {:.4} m (t = {:.4} s) at ({:.4}, {:.4}) m; the best profile had α = {:.4} rad ({:.2}°) just before",
+            b.s_m,
+            b.t_s,
+            b.x_m,
+            b.y_m,
+            b.alpha_rad,
+            b.alpha_rad.to_degrees()
+        );
+    }
+    println!(
+        "fixed α           min |S| = {:.4} with α held at the start{}",
+        g.fixed_orientation_min_abs_s,
+        if g.fixed_orientation_min_abs_s == 0.0 {
+            " (it leaves the reachable region or changes the sign of S)"
+        } else {
+            ""
+        }
+    );
+    println!(
+        "max turn          {} rad/m ({} cell(s) of α per path sample)",
+        c.max_turn_rad_per_m, g.window_cells
+    );
+}
+
+pub(crate) fn cmd_corridor(a: &CorridorArgs) -> Result<ExitCode> {
+    let (mut sc, base) = load_scenario(a.config.as_deref())?;
+    if let Some(m) = &a.mode {
+        let mode: WorkingMode = m.parse()?;
+        sc.manipulator.working_mode = mode.to_string();
+    }
+    if let Some(r) = a.max_turn_rad_per_m {
+        sc.corridor.max_turn_rad_per_m = r;
+    }
+    if let Some(n) = a.path_samples {
+        sc.corridor.path_samples = n;
+    }
+    if let Some(n) = a.alpha_samples {
+        sc.corridor.alpha_samples = n;
+    }
+    sc.validate()?;
+    if a.run.is_some() && a.out.is_none() {
+        bail!("--run: only used with --out (it is drawn on the figure)");
+    }
+    let c = sc.corridor(&base)?;
+    let mode = sc.working_mode()?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&json_of(&c))?);
+    } else {
+        print_summary(&c, &sc.name, mode);
+    }
+    if let Some(dir) = &a.out {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("creating output directory {}", dir.display()))?;
+        write_profile_csv(&dir.join("corridor.csv"), &c.coarse)?;
+        let run = match &a.run {
+            Some(d) => Some(RunData::read_dir(d)?),
+            None => None,
+        };
+        let formats = if a.png_only {
+            Formats::PNG
+        } else {
+            Formats::BOTH
+        };
+        let f = write_corridor_figure(
+            dir,
+            "corridor",
+            &sc.name,
+            &sc.manipulator()?,
+            mode,
+            &sc.reference(&base)?,
+            &c.coarse,
+            run.as_ref(),
+            formats,
+        )?;
+        eprintln!(
+            "rrr3: wrote {} and {}",
+            dir.join("corridor.csv").display(),
+            f.png
+                .as_ref()
+                .or(f.svg.as_ref())
+                .map_or(String::new(), |p| p.display().to_string())
+        );
+    }
+    Ok(if c.feasible() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
