@@ -4,7 +4,8 @@
 //! configuration to θ + Δθ with a seeded Δθ of about 1e-4 rad per joint (one 1e-4 s
 //! simulation step at ~1 rad/s); `fk_branch_follow_predicted`, the same step through
 //! `follow_branch_with` with the start's Jφθ supplied (as the simulation's integrator does);
-//! and `fk_all_modes`, every assembly mode at the start θ.
+//! `fk_all_modes`, every assembly mode at the start θ; and `ik_paper_pose`, closed-form IK of
+//! the paper's start pose in mode `+-+`.
 //!
 //! Group `velocity`: `velocity_all`, the whole velocity set the controller needs
 //! ([`VelocitySet::new`]: Jφθ, Jqθ, q̇, J̇qθ·θ̇, J1, J̇1·θ̇, ∂P/∂θ) at the start configuration
@@ -15,7 +16,8 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector3;
 use rrr3::geometry::{
-    BranchOptions, PotentialScale, follow_branch, follow_branch_with, forward_kinematics_all,
+    BranchOptions, PotentialScale, WorkingMode, follow_branch, follow_branch_with,
+    forward_kinematics_all, inverse_kinematics,
 };
 use rrr3::velocity::{Kinematics, PointChain, VelocitySet};
 
@@ -62,6 +64,10 @@ fn geometry(c: &mut Criterion) {
     });
     g.bench_function("fk_all_modes", |b| {
         b.iter(|| forward_kinematics_all(black_box(&m), black_box(&q.theta)))
+    });
+    let pose = rrr3::reference::PAPER_START_POSE;
+    g.bench_function("ik_paper_pose", |b| {
+        b.iter(|| inverse_kinematics(black_box(&m), black_box(&pose), WorkingMode::PAPER))
     });
     g.finish();
 }
