@@ -8,8 +8,9 @@
 //! | velocity | [`velocity`] | Jacobians, J̇ terms, point Jacobians, ∂S/∂θ, ∂P/∂θ |
 //! | dynamics | [`dynamics`] | M, C·q̇, reduced model, multipliers and joint forces |
 //! | control | [`control`] | references (paths × time scalings) and the three control laws |
+//! | analysis | [`analysis`] | maps of S: the atlas over the workspace, S over (path, α), contours |
 //! | sim | [`sim`] | RK4 / Dormand–Prince runner, ZOH control, scenarios, CSV/JSON outputs |
-//! | plot | [`plot`] | run figures (the paper's figs. 2, 4–10), the singularity atlas, GIF animation |
+//! | plot | [`plot`] | run figures (the paper's figs. 2, 4–10), atlas figures, GIF animation |
 //!
 //! and [`reference`](mod@reference) holds the reference problems (the paper's manipulator, start pose and
 //! circle) that the tests, examples and benches share.
@@ -19,6 +20,7 @@
 //! assert!(rrr3::geometry::closure::loop_residual(&m, &q) < 1e-15);
 //! ```
 
+pub use rrr3_analysis as analysis;
 pub use rrr3_control as control;
 pub use rrr3_dynamics as dynamics;
 pub use rrr3_geometry as geometry;

@@ -8,14 +8,14 @@ use std::time::Instant;
 use anyhow::{Context, Result, anyhow, bail};
 use clap::{Parser, Subcommand, ValueEnum};
 use nalgebra::Vector3;
+use rrr3_analysis::{MAX_RESOLUTION, Region};
 use rrr3_control::Reference;
 use rrr3_geometry::{
     Manipulator, Pose, Trig, WorkingMode, closure, forward_kinematics_all, inverse_kinematics,
 };
 use rrr3_plot::{
     AnimationOptions, AtlasOptions, Formats, RunContext, RunData, RunFigureOptions, Snapshots,
-    atlas::Region, write_animation, write_atlas_modes, write_atlas_path, write_atlas_xy,
-    write_run_figures,
+    write_animation, write_atlas_modes, write_atlas_path, write_atlas_xy, write_run_figures,
 };
 use rrr3_sim::{
     ControllerKind, IntegratorKind, PAPER_TEMPLATE, PotentialKind, Scenario, Simulation, Summary,
@@ -809,11 +809,11 @@ fn cmd_atlas(a: &AtlasArgs) -> Result<()> {
         }
         None => None,
     };
-    if !(2..=rrr3_plot::atlas::MAX_RESOLUTION).contains(&a.resolution) {
+    if !(2..=MAX_RESOLUTION).contains(&a.resolution) {
         bail!(
             "--resolution: {} is out of range 2 ..= {}",
             a.resolution,
-            rrr3_plot::atlas::MAX_RESOLUTION
+            MAX_RESOLUTION
         );
     }
     let formats = if a.png_only {

@@ -3,7 +3,8 @@
 //! The lowest layer of rrr3. It knows the mechanism ([`Manipulator`], SPEC §2), the
 //! configuration `q = (θ1, θ2, θ3, φ1, φ2, φ3, α)` ([`Configuration`]), the loop-closure
 //! equations η(q) = 0 (eqs. 1–4, [`closure::eta`]) with their first partials `Jηθ`, `Jηφ`
-//! (needed by Newton), closed-form inverse kinematics ([`inverse_kinematics`]), forward
+//! (needed by Newton), closed-form inverse kinematics ([`inverse_kinematics`], on the angle-free
+//! kernel [`OrientationIk`]), forward
 //! kinematics in all assembly modes from an exact degree-6 reduction
 //! ([`forward_kinematics_all`], eq. 9) and by branch following ([`follow_branch`]), and the
 //! singularity function `S` (eq. 37, [`closure::singularity_s`]) with `det Jηφ = −a·r1·r2·r3·S`.
@@ -36,5 +37,5 @@ pub use fk::{
     BranchOptions, FkAllInfo, FkInfo, FkSolution, Predictor, SINGULAR_S_THRESHOLD, follow_branch,
     follow_branch_with, forward_kinematics_all,
 };
-pub use ik::{REACH_SLACK_M, inverse_kinematics, platform_vertices};
+pub use ik::{OrientationIk, REACH_SLACK_M, inverse_kinematics, platform_vertices, vertex_offsets};
 pub use manipulator::{Body, MIN_BASE_AREA_RATIO, Manipulator, ManipulatorSpec};

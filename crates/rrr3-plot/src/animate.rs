@@ -8,11 +8,11 @@ use plotters::prelude::*;
 use rrr3_geometry::{Trig, closure};
 
 use crate::PlotError;
-use crate::atlas::{self, Grid, Region, path_points};
 use crate::colour;
 use crate::data::RunData;
 use crate::figures::RunContext;
 use crate::render::{DrawResult, Painter, font, line, render_rgb};
+use rrr3_analysis::{Grid, Region, atlas_grid, contours, path_points};
 
 /// Options of [`write_animation`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -333,7 +333,7 @@ pub fn write_animation(
     let mut indexed = vec![0u8; (size * size) as usize];
     for (k, at) in picks.iter().enumerate() {
         let alpha = at.map_or(ctx.alpha0_rad, |i| run.records[i].config.alpha);
-        let grid = atlas::atlas_grid(
+        let grid = atlas_grid(
             ctx.manipulator,
             ctx.mode,
             alpha,
@@ -341,7 +341,7 @@ pub fn write_animation(
             opts.contour_resolution,
             opts.contour_resolution,
         )?;
-        let zero = atlas::contours(&grid, 0.0);
+        let zero = contours(&grid, 0.0);
         let frame = Frame {
             ctx: *ctx,
             run,

@@ -7,7 +7,6 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::PlotError;
-use crate::atlas::{self, Grid, Region, path_points};
 use crate::colour::{self, SBands};
 use crate::data::RunData;
 use crate::figures::{PathMapFigure, RunContext, draw_s_map, xy_chart, xy_plot_aspect};
@@ -15,6 +14,7 @@ use crate::render::{
     DrawResult, FigureFile, Formats, Painter, colour_bar_s, font, legend_line, line, render,
     title_block,
 };
+use rrr3_analysis::{Grid, Polyline, Region, atlas_grid, contours, path_points};
 use rrr3_geometry::WorkingMode;
 
 /// Options of the atlas figures.
@@ -118,7 +118,7 @@ impl Painter for XyFigure<'_> {
 /// unreachable region and the scenario's path.
 ///
 /// # Errors
-/// As [`atlas::atlas_grid`]; I/O, drawing and encoding errors.
+/// As [`rrr3_analysis::atlas_grid`]; I/O, drawing and encoding errors.
 pub fn write_atlas_xy(
     dir: &Path,
     ctx: &RunContext<'_>,
@@ -129,7 +129,7 @@ pub fn write_atlas_xy(
         .region
         .unwrap_or_else(|| Region::workspace(ctx.manipulator))
         .with_aspect(xy_plot_aspect((800 - 95, 650 - 54), 60));
-    let grid = atlas::atlas_grid(
+    let grid = atlas_grid(
         ctx.manipulator,
         ctx.mode,
         opts.alpha_rad,
@@ -137,7 +137,7 @@ pub fn write_atlas_xy(
         opts.resolution,
         opts.resolution,
     )?;
-    let zero = atlas::contours(&grid, 0.0);
+    let zero = contours(&grid, 0.0);
     let bands = SBands::for_max(grid.max_abs());
     let desired = path_points(ctx.reference, 720)
         .iter()
@@ -155,7 +155,7 @@ pub fn write_atlas_xy(
 }
 
 /// One working mode's grid and S = 0 curves.
-type ModePanel = (WorkingMode, Grid, Vec<atlas::Polyline>);
+type ModePanel = (WorkingMode, Grid, Vec<Polyline>);
 
 struct ModesFigure<'a> {
     ctx: RunContext<'a>,
@@ -253,7 +253,7 @@ pub fn write_atlas_modes(
         .with_aspect(xy_plot_aspect(panel, 50));
     let mut panels = Vec::with_capacity(8);
     for mode in WorkingMode::all() {
-        let g = atlas::atlas_grid(
+        let g = atlas_grid(
             ctx.manipulator,
             mode,
             opts.alpha_rad,
@@ -261,7 +261,7 @@ pub fn write_atlas_modes(
             opts.resolution,
             opts.resolution,
         )?;
-        let z = atlas::contours(&g, 0.0);
+        let z = contours(&g, 0.0);
         panels.push((mode, g, z));
     }
     let max = panels.iter().map(|p| p.1.max_abs()).fold(0.0, f64::max);
@@ -284,7 +284,7 @@ pub fn write_atlas_modes(
 /// `resolution` nodes along the path and along α.
 ///
 /// # Errors
-/// As [`atlas::path_alpha_map`]; I/O, drawing and encoding errors.
+/// As [`rrr3_analysis::path_alpha_map`]; I/O, drawing and encoding errors.
 pub fn write_atlas_path(
     dir: &Path,
     ctx: &RunContext<'_>,

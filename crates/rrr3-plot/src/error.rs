@@ -1,15 +1,16 @@
 //! The plotting layer's error type.
 
+use rrr3_analysis::AnalysisError;
 use rrr3_control::ControlError;
 use rrr3_geometry::GeometryError;
 use rrr3_sim::SimError;
 use thiserror::Error;
 
-/// Everything that can go wrong while computing an atlas or drawing and writing a figure.
+/// Everything that can go wrong while drawing and writing a figure.
 #[derive(Debug, Error)]
 #[non_exhaustive]
 pub enum PlotError {
-    /// A numeric option is out of its allowed range (a resolution, a size, a time).
+    /// A numeric option of a figure is out of its allowed range (a size, a time).
     #[error("{what} = {value} is out of range: {allowed}")]
     OutOfRange {
         /// Which option.
@@ -18,18 +19,6 @@ pub enum PlotError {
         value: f64,
         /// The allowed range.
         allowed: &'static str,
-    },
-    /// A region of the plane is empty or inverted (`x_min >= x_max`, ...).
-    #[error("empty region: x in [{x_min}, {x_max}] m, y in [{y_min}, {y_max}] m")]
-    EmptyRegion {
-        /// Left edge, metres.
-        x_min: f64,
-        /// Right edge, metres.
-        x_max: f64,
-        /// Bottom edge, metres.
-        y_min: f64,
-        /// Top edge, metres.
-        y_max: f64,
     },
     /// A run's `timeseries.csv` could not be read as one.
     #[error("{file}: line {line}: {reason}")]
@@ -78,6 +67,9 @@ pub enum PlotError {
     /// Encoding a GIF failed.
     #[error("encoding GIF: {0}")]
     Gif(#[from] gif::EncodingError),
+    /// From the analysis layer (a map's region, resolution or orientation).
+    #[error(transparent)]
+    Analysis(#[from] AnalysisError),
     /// From the geometry layer.
     #[error("geometry: {0}")]
     Geometry(#[from] GeometryError),

@@ -10,15 +10,16 @@ use rrr3_geometry::{Manipulator, Pose, WorkingMode, platform_vertices};
 use rrr3_sim::Record;
 
 use crate::PlotError;
-use crate::atlas::{
-    self, Grid, PathAlphaMap, Region, SField, path_alpha_map, path_distance_at, path_points,
-};
 use crate::colour::{self, AbsBands, SBands};
 use crate::data::{RunData, decimate};
 use crate::render::{
     Chart2, DrawResult, FigureFile, Formats, Key, Painter, colour_bar_abs, colour_bar_s,
     draw_field, draw_polylines, font, legend_line, legend_strip, line, note, padded_range, render,
     title_block,
+};
+use rrr3_analysis::{
+    Grid, PathAlphaMap, Region, SField, atlas_grid, contours, path_alpha_map, path_distance_at,
+    path_points,
 };
 
 /// The paper's snapshot poses of figs. 9 and 10 (SPEC §9), `(x, y, α)` in m, m, rad.
@@ -918,7 +919,7 @@ fn contour_figures<'a>(
             Some(i) => (recs[i].config.alpha, recs[i].t_s),
             None => (ctx.alpha0_rad, 0.0),
         };
-        let grid = atlas::atlas_grid(
+        let grid = atlas_grid(
             ctx.manipulator,
             ctx.mode,
             alpha,
@@ -926,7 +927,7 @@ fn contour_figures<'a>(
             resolution,
             resolution,
         )?;
-        let zero = atlas::contours(&grid, 0.0);
+        let zero = contours(&grid, 0.0);
         figs.push(ContourFigure {
             ctx: *ctx,
             run,
@@ -1176,7 +1177,7 @@ impl<'a> PathMapFigure<'a> {
         let mut grid_deg = map.as_grid();
         grid_deg.region.y_min = grid_deg.region.y_min.to_degrees();
         grid_deg.region.y_max = grid_deg.region.y_max.to_degrees();
-        let zero_deg = atlas::contours(&grid_deg, 0.0);
+        let zero_deg = contours(&grid_deg, 0.0);
         let abs_max = grid_deg.max_abs();
         Ok(Self {
             ctx: *ctx,

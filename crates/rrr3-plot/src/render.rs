@@ -9,9 +9,9 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::PlotError;
-use crate::atlas::Grid;
 use crate::colour::{self, AbsBands, SBands};
 use crate::font::FAMILY;
+use rrr3_analysis::Grid;
 
 /// The result of one drawing call on backend `DB`.
 pub(crate) type DrawResult<T, DB> =

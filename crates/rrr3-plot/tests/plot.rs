@@ -1,10 +1,10 @@
-//! Tests of the plotting layer: atlas values against the geometry crate, contours, and the
-//! files the figures and the animation produce.
+//! Tests of the plotting layer: the files the figures and the animation produce, and the
+//! run data they read.
 
 use std::path::PathBuf;
 
-use rrr3_geometry::{Manipulator, Pose, WorkingMode};
-use rrr3_plot::atlas::{Grid, Region, SField, atlas_grid, contours, path_alpha_map, s_by_ik};
+use rrr3_analysis::{AnalysisError, Region};
+use rrr3_geometry::Manipulator;
 use rrr3_plot::{
     AnimationOptions, AtlasOptions, FigureFile, Formats, PlotError, RunContext, RunData,
     RunFigureOptions, RunStatus, Snapshots, write_animation, write_atlas_modes, write_atlas_path,
@@ -101,125 +101,7 @@ fn by_name<'a>(figs: &'a [FigureFile], name: &str) -> &'a FigureFile {
 }
 
 #[test]
-fn atlas_values_equal_s_from_the_geometry_crate_and_unreachable_is_none() {
-    let m = Manipulator::paper();
-    let region = Region::workspace(&m);
-    let mut reachable = 0;
-    let mut unreachable = 0;
-    for mode in WorkingMode::all() {
-        for alpha in [-2.0, -0.7, 0.0, 0.3196, 1.2, 3.0] {
-            let g = atlas_grid(&m, mode, alpha, region, 41, 37).unwrap();
-            for j in 0..g.ny {
-                for i in 0..g.nx {
-                    let pose = Pose {
-                        x_m: g.x(i),
-                        y_m: g.y(j),
-                        alpha_rad: alpha,
-                    };
-                    match (g.get(i, j), s_by_ik(&m, mode, &pose)) {
-                        (Some(a), Some(b)) => {
-                            // Both are closed-form and differ by rounding, amplified near a
-                            // stretched or folded leg where acos has slope 1/sin γ.
-                            let q = rrr3_geometry::inverse_kinematics(&m, &pose, mode).unwrap();
-                            let sin_g = rrr3_geometry::closure::type_i_measure(
-                                &rrr3_geometry::Trig::new(&q),
-                            );
-                            let tol = 64.0 * f64::EPSILON / sin_g.max(1e-6);
-                            assert!(
-                                (a - b).abs() <= tol,
-                                "{mode} {alpha} {i} {j}: {a} vs {b} (tol {tol:e})"
-                            );
-                            reachable += 1;
-                        }
-                        (None, None) => unreachable += 1,
-                        (a, b) => panic!("{mode} α={alpha} ({i}, {j}): atlas {a:?}, IK {b:?}"),
-                    }
-                }
-            }
-        }
-    }
-    assert!(
-        reachable > 1000 && unreachable > 1000,
-        "{reachable} {unreachable}"
-    );
-}
-
-#[test]
-fn the_paper_start_is_reachable_and_far_from_singular_at_alpha_zero() {
-    let m = Manipulator::paper();
-    let s = SField::new(&m, WorkingMode::PAPER, 0.0)
-        .at(0.23, 0.20)
-        .unwrap();
-    let pose = Pose {
-        x_m: 0.23,
-        y_m: 0.20,
-        alpha_rad: 0.0,
-    };
-    assert!((s - s_by_ik(&m, WorkingMode::PAPER, &pose).unwrap()).abs() < 1e-14);
-    // far outside the base: None, not S = 0
-    assert_eq!(SField::new(&m, WorkingMode::PAPER, 0.0).at(2.0, 2.0), None);
-}
-
-#[test]
-fn contours_of_a_plane_are_one_straight_line_and_skip_unreachable_cells() {
-    let region = Region {
-        x_min: 0.0,
-        x_max: 1.0,
-        y_min: 0.0,
-        y_max: 1.0,
-    };
-    let (nx, ny) = (21, 11);
-    let mut g = Grid {
-        region,
-        nx,
-        ny,
-        values: vec![None; nx * ny],
-    };
-    for j in 0..ny {
-        for i in 0..nx {
-            let x = g.x(i);
-            g.values[j * nx + i] = Some(x - 0.33);
-        }
-    }
-    let lines = contours(&g, 0.0);
-    assert_eq!(lines.len(), 1);
-    assert_eq!(lines[0].len(), ny);
-    assert!(lines[0].iter().all(|p| (p.0 - 0.33).abs() < 1e-12));
-    // Knock out the top half: the line stops at the unreachable edge.
-    for j in 6..ny {
-        for i in 0..nx {
-            g.values[j * nx + i] = None;
-        }
-    }
-    let lines = contours(&g, 0.0);
-    assert_eq!(lines.len(), 1);
-    assert!(lines[0].iter().all(|p| p.1 <= g.y(5) + 1e-12));
-}
-
-#[test]
-fn bad_atlas_inputs_are_typed_errors() {
-    let m = Manipulator::paper();
-    let r = Region::workspace(&m);
-    assert!(matches!(
-        atlas_grid(&m, WorkingMode::PAPER, 0.0, r, 1, 10),
-        Err(PlotError::OutOfRange { .. })
-    ));
-    assert!(matches!(
-        atlas_grid(&m, WorkingMode::PAPER, f64::NAN, r, 10, 10),
-        Err(PlotError::OutOfRange { .. })
-    ));
-    let empty = Region {
-        x_min: 1.0,
-        x_max: 0.0,
-        y_min: 0.0,
-        y_max: 1.0,
-    };
-    assert!(matches!(
-        atlas_grid(&m, WorkingMode::PAPER, 0.0, empty, 10, 10),
-        Err(PlotError::EmptyRegion { .. })
-    ));
-    let reference = rrr3_control::Reference::paper_circle();
-    assert!(path_alpha_map(&m, WorkingMode::PAPER, &reference, 10, 10, (1.0, -1.0)).is_err());
+fn a_csv_without_the_needed_columns_is_a_typed_error() {
     assert!(matches!(
         RunData::records_from_csv("t_s,x_m\n0,1\n", "x.csv"),
         Err(PlotError::MissingColumn { .. })
@@ -401,7 +283,7 @@ fn atlas_figures_and_a_small_animation_are_valid_files() {
     };
     assert!(matches!(
         write_atlas_xy(&dir, &c, &bad),
-        Err(PlotError::EmptyRegion { .. })
+        Err(PlotError::Analysis(AnalysisError::EmptyRegion { .. }))
     ));
 
     let gif = dir.join("run.gif");

@@ -10,7 +10,7 @@ use nalgebra::{SVector, Vector3};
 use rrr3_control::{ControlError, ControlInput, ControlOutput, Controller, Reference, Side};
 use rrr3_dynamics::{DynamicsError, Model, StepEval};
 use rrr3_geometry::{
-    BranchOptions, Configuration, GeometryError, Pose, PotentialScale, WorkingMode,
+    BranchOptions, Configuration, GeometryError, OrientationIk, Pose, PotentialScale, WorkingMode,
     inverse_kinematics,
 };
 use rrr3_velocity::{Kinematics, VelocityError};
@@ -438,23 +438,23 @@ impl Simulation {
             * N_ALPHA as f64)
             .round()
             .rem_euclid(N_ALPHA as f64) as usize;
+        // The IK kernel of every orientation tried, built once (vertex offsets per α).
+        let held = self
+            .fixed_alpha
+            .map(|a| OrientationIk::new(m, self.mode, a));
+        let scan: Vec<OrientationIk> = if held.is_some() {
+            Vec::new()
+        } else {
+            (0..N_ALPHA)
+                .map(|j| OrientationIk::new(m, self.mode, alpha_of(j)))
+                .collect()
+        };
         for k in 0..=n {
             let t = dur * k as f64 / n as f64;
             let r = self.reference.at(t).r;
-            let reachable = |alpha: f64| {
-                inverse_kinematics(
-                    m,
-                    &Pose {
-                        x_m: r[0],
-                        y_m: r[1],
-                        alpha_rad: alpha,
-                    },
-                    self.mode,
-                )
-                .is_ok()
-            };
-            let ok = match self.fixed_alpha {
-                Some(a) => reachable(a),
+            let reachable = |ik: &OrientationIk| ik.trig_at(r[0], r[1]).is_ok();
+            let ok = match &held {
+                Some(ik) => reachable(ik),
                 None => {
                     let found = (0..N_ALPHA).find_map(|d| {
                         let j = (last_ok
@@ -464,7 +464,7 @@ impl Simulation {
                                 N_ALPHA - d.div_ceil(2)
                             })
                             % N_ALPHA;
-                        reachable(alpha_of(j)).then_some(j)
+                        reachable(&scan[j]).then_some(j)
                     });
                     if let Some(j) = found {
                         last_ok = j;
