@@ -16,7 +16,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use rrr3::analysis::corridor::{Corridor, CorridorOptions, corridor};
 use rrr3::geometry::WorkingMode;
 use rrr3::plot::{
-    CellOutcome, ColumnGroup, Formats, RunData, SuccessMatrix, write_corridor_figure,
+    CellOutcome, ColumnGroup, Formats, RunContext, RunData, SuccessMatrix, write_corridor_figure,
     write_success_matrix,
 };
 use rrr3::sim::{ControllerKind, Scenario, Summary};
@@ -170,14 +170,6 @@ fn parallel<T: Send>(n: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
     out.into_iter().map(|(_, t)| t).collect()
 }
 
-fn tag(s: &Summary) -> String {
-    if s.stop_reason == "completed" {
-        "completed".into()
-    } else {
-        format!("{} at {:.2} s", s.stop_reason, s.t_end_s)
-    }
-}
-
 /// One table cell: `✓ min|S| · max|τ|` or the stop.
 fn cell(o: &Result<Outcome, String>) -> String {
     match o {
@@ -201,11 +193,7 @@ fn replace_block(doc: &str, name: &str, body: &str) -> String {
     let open = format!("<!-- generated:{name} -->");
     let close = format!("<!-- /generated:{name} -->");
     match (doc.find(&open), doc.find(&close)) {
-        (Some(a), Some(b)) if a < b => format!(
-            "{}{open}\n{body}{}",
-            &doc[..a],
-            &doc[b..]
-        ),
+        (Some(a), Some(b)) if a < b => format!("{}{open}\n{body}{}", &doc[..a], &doc[b..]),
         _ => format!("{doc}\n{open}\n{body}{close}\n"),
     }
 }
@@ -356,9 +344,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
 
     // The targets, measured.
-    let ok = |r: &Result<Outcome, String>| {
-        matches!(r, Ok(o) if o.summary.stop_reason == "completed")
-    };
+    let ok =
+        |r: &Result<Outcome, String>| matches!(r, Ok(o) if o.summary.stop_reason == "completed");
     let smin = |r: &Result<Outcome, String>| r.as_ref().map_or(0.0, |o| o.summary.s_min_abs);
     let (servo, planned, fixed, barrier) = (3, 4, 5, 2);
     let mut servo_misses = Vec::new();
@@ -373,7 +360,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         if mstar > 0.05 {
             for k in KS.iter().filter(|&&k| k >= 25.0) {
                 if !ok(find(c, servo, Some(*k))) {
-                    servo_misses.push(format!("{} at k = {k}: {}", case.name, cell(find(c, servo, Some(*k)))));
+                    servo_misses.push(format!(
+                        "{} at k = {k}: {}",
+                        case.name,
+                        cell(find(c, servo, Some(*k)))
+                    ));
                 }
             }
             let p = find(c, planned, None);
@@ -384,8 +375,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         } else if corridors[c].feasible() {
             // Feasible but thin: the target does not cover it; reported in the tables.
-        } else if !matches!(find(c, planned, None), Ok(o) if o.summary.stop_reason == "no_corridor") {
-            planned_misses.push(format!("{}: expected no_corridor, got {}", case.name, cell(find(c, planned, None))));
+        } else if !matches!(find(c, planned, None), Ok(o) if o.summary.stop_reason == "no_corridor")
+        {
+            planned_misses.push(format!(
+                "{}: expected no_corridor, got {}",
+                case.name,
+                cell(find(c, planned, None))
+            ));
         }
         if ok(find(c, servo, Some(0.0))) != ok(find(c, fixed, None)) {
             servo_k0_mismatch.push(case.name.clone());
@@ -474,7 +470,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         yes_no(barrier_misses.is_empty())
     )?;
     // Success counts per controller.
-    let mut t_counts = String::from("| controller | runs | completed | of them with m* > 0.05 |\n|---|---:|---:|---:|\n");
+    let mut t_counts = String::from(
+        "| controller | runs | completed | of them with m* > 0.05 |\n|---|---:|---:|---:|\n",
+    );
     for (ci, ctl) in CTLS.iter().enumerate() {
         let mine: Vec<(usize, &Result<Outcome, String>)> = jobs
             .iter()
@@ -566,15 +564,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let run = RunData::from_run(&sim.run());
             let name = format!("avoidance_corridor_{}", shown.len() + 1);
             let m = sc.manipulator()?;
-            let mode = sc.working_mode()?;
             let reference = sc.reference(Path::new("."))?;
+            let label = format!("planned, ρ = {} rad/m", sc.corridor.max_turn_rad_per_m);
+            let ctx = RunContext {
+                scenario_name: &case.name,
+                controller: &label,
+                run_label: "along the planned corridor",
+                manipulator: &m,
+                mode: sc.working_mode()?,
+                reference: &reference,
+                alpha0_rad: sc.start.alpha_rad,
+                duration_s: sc.run.duration_s,
+            };
             write_corridor_figure(
                 &fig_dir,
                 &name,
-                &case.name,
-                &m,
-                mode,
-                &reference,
+                &ctx,
                 &corridors[c].coarse,
                 Some(&run),
                 Formats::PNG,
@@ -603,6 +608,5 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         docs_dir.join("avoidance-runs.csv").display(),
         fig_dir.join("avoidance_matrix.png").display()
     );
-    let _ = tag;
     Ok(())
 }

@@ -7,8 +7,7 @@ use std::path::Path;
 
 use nalgebra::{Vector2, Vector3};
 use rrr3::control::{
-    AlphaPlan, ControlInput, Controller, Gains, LogBarrier, Planned, RefPoint, Servo,
-    nearest_ridge,
+    AlphaPlan, ControlInput, Controller, Gains, LogBarrier, Planned, RefPoint, Servo, nearest_ridge,
 };
 use rrr3::dynamics::Model;
 use rrr3::geometry::{
@@ -56,7 +55,13 @@ fn servo_imposes_its_alpha_acceleration_exactly_and_leaves_tracking_untouched() 
     };
     for (k, (q, td)) in states().into_iter().enumerate() {
         let eval = model
-            .evaluate(&q, &q.theta, &td, PotentialScale::DetJEtaPhi, &BranchOptions::default())
+            .evaluate(
+                &q,
+                &q.theta,
+                &td,
+                PotentialScale::DetJEtaPhi,
+                &BranchOptions::default(),
+            )
             .unwrap();
         let input = ControlInput {
             model: &model,
@@ -72,13 +77,16 @@ fn servo_imposes_its_alpha_acceleration_exactly_and_leaves_tracking_untouched() 
         let alpha_ddot = (j_alpha * out.theta_ddot)[0] + vel.rates.jdot_q_theta_theta_dot[6];
         let alpha_dot = (j_alpha * td)[0];
         let pc = model.centroid().position(&vel.kin.trig);
-        let ridge = nearest_ridge(&m, WorkingMode::PAPER, pc, q.alpha, vel.kin.s.signum(), 720)
-            .unwrap();
-        let rate_cmd = (servo.ka() * rrr3::geometry::wrap_angle(ridge.alpha_rad - q.alpha))
-            .clamp(-5.0, 5.0);
+        let ridge =
+            nearest_ridge(&m, WorkingMode::PAPER, pc, q.alpha, vel.kin.s.signum(), 720).unwrap();
+        let rate_cmd =
+            (servo.ka() * rrr3::geometry::wrap_angle(ridge.alpha_rad - q.alpha)).clamp(-5.0, 5.0);
         let cmd = servo.kd() * (rate_cmd - alpha_dot);
         // Rounding of a 3×3 solve scaled by |θ̈|: far below 1e-9.
-        assert!((alpha_ddot - cmd).abs() <= 1e-9, "state {k}: {alpha_ddot} vs {cmd}");
+        assert!(
+            (alpha_ddot - cmd).abs() <= 1e-9,
+            "state {k}: {alpha_ddot} vs {cmd}"
+        );
         // The tracking task: J1·θ̈ = h1 (eq. 34), as the minimum-norm law gets it.
         let (e, ed) = {
             let e = Vector2::new(pc[0], pc[1]) - input.reference.r;
@@ -108,7 +116,13 @@ fn servo_at_k_zero_freezes_the_orientation() {
     };
     for (k, (q, td)) in states().into_iter().enumerate() {
         let eval = model
-            .evaluate(&q, &q.theta, &td, PotentialScale::DetJEtaPhi, &BranchOptions::default())
+            .evaluate(
+                &q,
+                &q.theta,
+                &td,
+                PotentialScale::DetJEtaPhi,
+                &BranchOptions::default(),
+            )
             .unwrap();
         let out = servo
             .compute(&ControlInput {
@@ -120,8 +134,8 @@ fn servo_at_k_zero_freezes_the_orientation() {
             })
             .unwrap();
         let vel = &eval.vel;
-        let a = (vel.kin.j_phi_theta.row(3) * out.theta_ddot)[0]
-            + vel.rates.jdot_q_theta_theta_dot[6];
+        let a =
+            (vel.kin.j_phi_theta.row(3) * out.theta_ddot)[0] + vel.rates.jdot_q_theta_theta_dot[6];
         assert!(a.abs() <= 1e-9, "state {k}: α̈ = {a}");
     }
 }
@@ -130,9 +144,17 @@ fn servo_at_k_zero_freezes_the_orientation() {
 fn nearest_ridge_is_a_local_maximum_of_abs_s_on_the_fibre() {
     let m = Manipulator::paper();
     let s_at = |x: f64, y: f64, a: f64| {
-        inverse_kinematics(&m, &Pose { x_m: x, y_m: y, alpha_rad: a }, WorkingMode::PAPER)
-            .map(|q| closure::singularity_s(&rrr3::geometry::Trig::new(&q)))
-            .ok()
+        inverse_kinematics(
+            &m,
+            &Pose {
+                x_m: x,
+                y_m: y,
+                alpha_rad: a,
+            },
+            WorkingMode::PAPER,
+        )
+        .map(|q| closure::singularity_s(&rrr3::geometry::Trig::new(&q)))
+        .ok()
     };
     for (k, (q, _)) in states().into_iter().enumerate() {
         let pc = closure::centroid(&m, &rrr3::geometry::Trig::new(&q));
@@ -143,7 +165,10 @@ fn nearest_ridge_is_a_local_maximum_of_abs_s_on_the_fibre() {
         // Uphill from the start and a maximum within half a grid step either side.
         assert!(peak >= s0.abs() - 1e-12, "state {k}");
         let h = std::f64::consts::TAU / 720.0;
-        assert!(peak >= at(r.alpha_rad + h) - 1e-9 && peak >= at(r.alpha_rad - h) - 1e-9, "state {k}");
+        assert!(
+            peak >= at(r.alpha_rad + h) - 1e-9 && peak >= at(r.alpha_rad - h) - 1e-9,
+            "state {k}"
+        );
         // |S| increases monotonically on the way (no valley crossed), on the walk's grid.
         let steps = r.steps.unsigned_abs() as usize;
         let dir = r.steps.signum() as f64;
@@ -217,7 +242,13 @@ fn planned_follows_its_plan_on_the_full_task() {
     };
     for (k, (q, td)) in states().into_iter().enumerate() {
         let eval = model
-            .evaluate(&q, &q.theta, &td, PotentialScale::DetJEtaPhi, &BranchOptions::default())
+            .evaluate(
+                &q,
+                &q.theta,
+                &td,
+                PotentialScale::DetJEtaPhi,
+                &BranchOptions::default(),
+            )
             .unwrap();
         let t = 0.137 * k as f64;
         let out = ctl
@@ -237,7 +268,10 @@ fn planned_follows_its_plan_on_the_full_task() {
             - g.kv * ((j_alpha * td)[0] - a.rate_rad_s)
             - g.kp * (q.alpha - a.alpha_rad);
         let got = (j_alpha * out.theta_ddot)[0] + vel.rates.jdot_q_theta_theta_dot[6];
-        assert!((got - want).abs() <= 1e-9 * want.abs().max(1.0), "state {k}");
+        assert!(
+            (got - want).abs() <= 1e-9 * want.abs().max(1.0),
+            "state {k}"
+        );
     }
 }
 
@@ -298,12 +332,27 @@ fn new_controller_keys_round_trip_and_bad_values_name_the_key() {
         assert_eq!(back, sc);
     }
     for (text, key) in [
-        ("[controller]\nkind = \"servo\"\nalpha_rate_max_rad_s = -1.0\n", "controller.alpha_rate_max_rad_s"),
-        ("[controller]\nkind = \"servo\"\nscan_points = 3\n", "controller.scan_points"),
-        ("[controller]\nkind = \"barrier\"\nnull_damping_per_s = -2.0\n", "controller.null_damping_per_s"),
+        (
+            "[controller]\nkind = \"servo\"\nalpha_rate_max_rad_s = -1.0\n",
+            "controller.alpha_rate_max_rad_s",
+        ),
+        (
+            "[controller]\nkind = \"servo\"\nscan_points = 3\n",
+            "controller.scan_points",
+        ),
+        (
+            "[controller]\nkind = \"barrier\"\nnull_damping_per_s = -2.0\n",
+            "controller.null_damping_per_s",
+        ),
         ("[controller]\nkind = \"serv\"\n", "controller.kind"),
-        ("[corridor]\nmax_turn_rad_per_m = 0.0\n", "corridor.max_turn_rad_per_m"),
-        ("[corridor]\nalpha_range_rad = [1.0, -1.0]\n", "corridor.alpha_range_rad"),
+        (
+            "[corridor]\nmax_turn_rad_per_m = 0.0\n",
+            "corridor.max_turn_rad_per_m",
+        ),
+        (
+            "[corridor]\nalpha_range_rad = [1.0, -1.0]\n",
+            "corridor.alpha_range_rad",
+        ),
         ("[corridor]\npath_samples = 1\n", "corridor.path_samples"),
         ("[corridor]\nalpha_samples = 1\n", "corridor.alpha_samples"),
         ("[corridor]\nwidth = 1\n", "corridor"),

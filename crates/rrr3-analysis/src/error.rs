@@ -28,4 +28,10 @@ pub enum AnalysisError {
         /// Top edge, metres.
         y_max: f64,
     },
+    /// A corridor profile to turn into a plan is empty (the path is blocked at its start).
+    #[error("the corridor has no profile to plan from (blocked at the start)")]
+    NoProfile,
+    /// From the control layer (an orientation plan that cannot be built).
+    #[error("orientation plan")]
+    Control(#[from] rrr3_control::ControlError),
 }

@@ -39,11 +39,18 @@
 
 pub mod atlas;
 pub mod contour;
+pub mod corridor;
 mod error;
 pub mod path;
 
 pub use atlas::{Grid, MAX_RESOLUTION, Region, SField, atlas_grid, s_by_ik};
 pub use contour::{Polyline, contours};
+pub use corridor::{
+    Corridor, CorridorGrid, CorridorOptions, CorridorSample, PlanInfo, corridor, corridor_grid,
+    plan_from_profile,
+};
 pub use error::AnalysisError;
-pub use path::{PathAlphaMap, PathPoint, path_alpha_map, path_distance_at, path_points};
+pub use path::{
+    PathAlphaMap, PathPoint, path_alpha_map, path_distance_at, path_points, path_points_uniform,
+};
 pub use rrr3_geometry::OrientationIk;

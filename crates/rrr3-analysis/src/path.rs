@@ -89,6 +89,38 @@ impl PathAlphaMap {
     }
 }
 
+/// `n ≥ 2` points of the reference path evenly in distance along it, the first at its start
+/// and the last at its end. "Distance" is each segment's parameter times its length, as in
+/// [`path_distance_at`] (exact arc length for lines and arcs, the spline parameter scaled to
+/// the chord-length estimate for splines); each point is the path evaluated there, not an
+/// interpolation.
+pub fn path_points_uniform(reference: &Reference, n: usize) -> Vec<PathPoint> {
+    let segs = reference.segments();
+    let lens: Vec<f64> = segs.iter().map(|s| s.path.length()).collect();
+    let total: f64 = lens.iter().sum();
+    let n = n.max(2);
+    let mut out = Vec::with_capacity(n);
+    let (mut k, mut before) = (0, 0.0);
+    for c in 0..n {
+        let d = total * c as f64 / (n - 1) as f64;
+        while k + 1 < segs.len() && d > before + lens[k] {
+            before += lens[k];
+            k += 1;
+        }
+        let u = if lens[k] > 0.0 {
+            ((d - before) / lens[k]).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let (p, _, _) = segs[k].path.eval(u);
+        out.push(PathPoint {
+            distance_m: d,
+            xy: p,
+        });
+    }
+    out
+}
+
 /// `S` at `n_path` points of the reference path and `n_alpha` orientations evenly in
 /// `[alpha_min, alpha_max]` (radians).
 ///
@@ -112,30 +144,7 @@ pub fn path_alpha_map(
             allowed: "a finite range with alpha_min < alpha_max",
         });
     }
-    // Evenly in distance: resample the path's points at n_path distances.
-    let fine = path_points(reference, n_path * 4);
-    let total = fine.last().map_or(0.0, |p| p.distance_m);
-    let mut points = Vec::with_capacity(n_path);
-    let mut k = 0;
-    for c in 0..n_path {
-        let d = total * c as f64 / (n_path - 1) as f64;
-        while k + 2 < fine.len() && fine[k + 1].distance_m < d {
-            k += 1;
-        }
-        let (p, q) = (fine[k], fine[(k + 1).min(fine.len() - 1)]);
-        let w = if q.distance_m > p.distance_m {
-            ((d - p.distance_m) / (q.distance_m - p.distance_m)).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        points.push(PathPoint {
-            distance_m: d,
-            xy: [
-                p.xy[0] + w * (q.xy[0] - p.xy[0]),
-                p.xy[1] + w * (q.xy[1] - p.xy[1]),
-            ],
-        });
-    }
+    let points = path_points_uniform(reference, n_path);
     let alphas_rad: Vec<f64> = (0..n_alpha)
         .map(|r| a0 + (a1 - a0) * r as f64 / (n_alpha - 1) as f64)
         .collect();

@@ -11,7 +11,7 @@ use rrr3_geometry::WorkingMode;
 use rrr3_plot::{Formats, RunData, write_corridor_figure};
 use serde_json::json;
 
-use crate::load_scenario;
+use crate::{ScenarioParts, load_scenario};
 
 #[derive(clap::Args)]
 pub(crate) struct CorridorArgs {
@@ -54,7 +54,10 @@ fn write_profile_csv(path: &std::path::Path, g: &CorridorGrid) -> Result<()> {
     let mut line = String::with_capacity(6 * 24);
     for p in &g.profile {
         line.clear();
-        for (k, v) in [p.s_m, p.t_s, p.x_m, p.y_m, p.alpha_rad, p.abs_s].iter().enumerate() {
+        for (k, v) in [p.s_m, p.t_s, p.x_m, p.y_m, p.alpha_rad, p.abs_s]
+            .iter()
+            .enumerate()
+        {
             if k > 0 {
                 line.push(',');
             }
@@ -190,13 +193,11 @@ pub(crate) fn cmd_corridor(a: &CorridorArgs) -> Result<ExitCode> {
         } else {
             Formats::BOTH
         };
+        let parts = ScenarioParts::of(&sc, &base)?;
         let f = write_corridor_figure(
             dir,
             "corridor",
-            &sc.name,
-            &sc.manipulator()?,
-            mode,
-            &sc.reference(&base)?,
+            &parts.context(&sc),
             &c.coarse,
             run.as_ref(),
             formats,

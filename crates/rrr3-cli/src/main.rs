@@ -1,5 +1,7 @@
 //! The `rrr3` command: `ik`, `fk`, `run`, `init`, `atlas`, `animate`.
 
+mod corridor;
+
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -83,6 +85,10 @@ enum Command {
     /// Run a scenario over a range of one parameter (k, kp, null-space damping, control
     /// rate, plant mass mismatch) on all cores, and tabulate where it works.
     Sweep(SweepArgs),
+    /// The orientation corridor: whether any orientation profile takes the scenario's path
+    /// through without meeting S = 0, with what margin, and where it is tightest (exit 0 if
+    /// a corridor exists, 1 if none does).
+    Corridor(corridor::CorridorArgs),
     /// Write the paper's scenario as a commented TOML file (`-` for stdout).
     Init {
         /// Where to write it.
@@ -1021,6 +1027,7 @@ fn main() -> ExitCode {
         Command::Atlas(a) => cmd_atlas(a).map(|()| ExitCode::SUCCESS),
         Command::Animate(a) => cmd_animate(a).map(|()| ExitCode::SUCCESS),
         Command::Sweep(a) => cmd_sweep(a).map(|()| ExitCode::SUCCESS),
+        Command::Corridor(a) => corridor::cmd_corridor(a),
         Command::Init { file, force } => cmd_init(file, *force).map(|()| ExitCode::SUCCESS),
     };
     match res {

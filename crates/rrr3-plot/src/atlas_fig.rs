@@ -14,7 +14,7 @@ use crate::render::{
     DrawResult, FigureFile, Formats, Painter, colour_bar_s, font, legend_line, line, render,
     title_block,
 };
-use rrr3_analysis::{Grid, Polyline, Region, atlas_grid, contours, path_points};
+use rrr3_analysis::{CorridorGrid, Grid, Polyline, Region, atlas_grid, contours, path_points};
 use rrr3_geometry::WorkingMode;
 
 /// Options of the atlas figures.
@@ -309,5 +309,31 @@ pub fn write_atlas_path(
             (-std::f64::consts::PI, std::f64::consts::PI),
         )?,
     };
+    render(&fig, dir, formats)
+}
+
+/// The corridor figure: `|S|` over (distance along the path, α) with the corridor's best
+/// profile, its bottleneck (or, without a corridor, where the path is blocked), the start
+/// orientation held fixed, and the α a run took (if given). Written as `dir/<name>.*`.
+///
+/// # Errors
+/// As [`rrr3_analysis::path_alpha_map`]; I/O, drawing and encoding errors.
+pub fn write_corridor_figure(
+    dir: &Path,
+    name: &str,
+    ctx: &RunContext<'_>,
+    corridor: &CorridorGrid,
+    run: Option<&RunData>,
+    formats: Formats,
+) -> Result<FigureFile, PlotError> {
+    let idx = run.map(|r| r.decimated(3000));
+    let mut fig = PathMapFigure::with_corridor(
+        ctx,
+        corridor,
+        run.zip(idx.as_deref()),
+        corridor.grid[0].min(400),
+        360,
+    )?;
+    fig.name = name.to_string();
     render(&fig, dir, formats)
 }

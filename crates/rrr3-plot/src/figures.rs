@@ -18,8 +18,8 @@ use crate::render::{
     title_block,
 };
 use rrr3_analysis::{
-    Grid, PathAlphaMap, Region, SField, atlas_grid, contours, path_alpha_map, path_distance_at,
-    path_points,
+    CorridorGrid, Grid, PathAlphaMap, Region, SField, atlas_grid, contours, path_alpha_map,
+    path_distance_at, path_points,
 };
 
 /// The paper's snapshot poses of figs. 9 and 10 (SPEC §9), `(x, y, α)` in m, m, rad.
@@ -1131,9 +1131,44 @@ pub(crate) struct PathMapFigure<'a> {
     pub(crate) zero_deg: Vec<Vec<(f64, f64)>>,
     pub(crate) bands: AbsBands,
     pub(crate) name: String,
+    /// A corridor drawn on top: its profile and bottleneck (or blockage).
+    pub(crate) corridor: Option<&'a CorridorGrid>,
 }
 
 impl<'a> PathMapFigure<'a> {
+    /// The map around a corridor's profile (and a run's α, if given).
+    pub(crate) fn with_corridor(
+        ctx: &RunContext<'a>,
+        corridor: &'a CorridorGrid,
+        run: Option<(&'a RunData, &'a [usize])>,
+        n_path: usize,
+        n_alpha: usize,
+    ) -> Result<Self, PlotError> {
+        let mut lo = -180f64;
+        let mut hi = 180f64;
+        let run_alphas = run
+            .iter()
+            .flat_map(|(r, _)| r.records.iter().map(|x| x.config.alpha));
+        for a in corridor
+            .profile
+            .iter()
+            .map(|p| p.alpha_rad)
+            .chain(std::iter::once(corridor.bottleneck.alpha_rad))
+            .chain(run_alphas)
+        {
+            lo = lo.min(a.to_degrees() - 10.0);
+            hi = hi.max(a.to_degrees() + 10.0);
+        }
+        let mut f = Self::without_run(ctx, n_path, n_alpha, (lo.to_radians(), hi.to_radians()))?;
+        if let Some((r, idx)) = run {
+            f.run = Some(r);
+            f.idx = Some(idx);
+        }
+        f.corridor = Some(corridor);
+        f.name = "corridor".into();
+        Ok(f)
+    }
+
     pub(crate) fn new(
         ctx: &RunContext<'a>,
         run: &'a RunData,
@@ -1189,6 +1224,7 @@ impl<'a> PathMapFigure<'a> {
             zero_deg,
             bands: AbsBands::for_max(abs_max),
             name: "atlas_path_alpha".into(),
+            corridor: None,
         })
     }
 }
@@ -1214,6 +1250,15 @@ impl Painter for PathMapFigure<'_> {
             "fixed α = α0 = {:.1}°",
             self.ctx.alpha0_rad.to_degrees()
         ));
+        if let Some(c) = self.corridor {
+            if c.feasible {
+                v.push(format!("best profile: min |S| = m* = {:.3}", c.margin));
+                v.push("its bottleneck".into());
+            } else {
+                v.push("best profile until blocked".into());
+                v.push("where every profile is blocked".into());
+            }
+        }
         if self.run.is_some() {
             v.push("α taken by the controller".into());
         }
@@ -1225,16 +1270,37 @@ impl Painter for PathMapFigure<'_> {
     fn paint<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<(), DB> {
         root.fill(&WHITE)?;
         let failed = self.run.map_or(String::new(), |r| r.status.title_suffix());
-        let area = title_block(
-            root,
-            &format!(
-                "|S| along the path over orientation α — {}{failed}",
-                self.ctx.scenario_name
+        let (title, subtitle) = match self.corridor {
+            Some(c) => (
+                format!(
+                    "Orientation corridor — {}{}",
+                    self.ctx.scenario_name,
+                    if c.feasible { "" } else { " — NO CORRIDOR" }
+                ),
+                format!(
+                    "mode {} · |dα/ds| ≤ {:.1} rad/m · grid {} × {} · {} · fixed α: min |S| = {:.3}",
+                    self.ctx.mode,
+                    c.max_turn_rad_per_m,
+                    c.grid[0],
+                    c.grid[1],
+                    if c.feasible {
+                        format!("m* = {:.3}", c.margin)
+                    } else {
+                        "no profile passes".into()
+                    },
+                    c.fixed_orientation_min_abs_s
+                ),
             ),
-            &self
-                .ctx
-                .subtitle("dark bands: an orientation held there meets a singularity"),
-        )?;
+            None => (
+                format!(
+                    "|S| along the path over orientation α — {}{failed}",
+                    self.ctx.scenario_name
+                ),
+                self.ctx
+                    .subtitle("dark bands: an orientation held there meets a singularity"),
+            ),
+        };
+        let area = title_block(root, &title, &subtitle)?;
         let (left, bar) = area.split_horizontally(area.dim_in_pixel().0 - 95);
         let (main, strip) = left.split_vertically(left.dim_in_pixel().1 - 68);
         let mut keys: Vec<Key> = Vec::new();
@@ -1290,6 +1356,29 @@ impl Painter for PathMapFigure<'_> {
             .label(&s[k])
             .legend(legend_line(fs));
         k += 1;
+        if let Some(c) = self.corridor {
+            let cs = line(RGBColor(0, 229, 255), 3);
+            keys.push(Key::Line(cs));
+            chart
+                .draw_series(LineSeries::new(
+                    c.profile.iter().map(|p| (p.s_m, p.alpha_rad.to_degrees())),
+                    cs,
+                ))?
+                .label(&s[k])
+                .legend(legend_line(cs));
+            k += 1;
+            let b = c.bottleneck;
+            let at = (b.s_m, b.alpha_rad.to_degrees());
+            let mark = RGBColor(255, 221, 0);
+            keys.push(Key::Patch(mark));
+            if c.feasible {
+                chart.draw_series(std::iter::once(Circle::new(at, 8, mark.filled())))?;
+                chart.draw_series(std::iter::once(Circle::new(at, 8, BLACK.stroke_width(2))))?;
+            } else {
+                chart.draw_series(std::iter::once(Cross::new(at, 10, mark.stroke_width(4))))?;
+            }
+            k += 1;
+        }
         if let (Some(run), Some(idx)) = (self.run, self.idx) {
             let rs = line(RGBColor(255, 51, 51), 3);
             keys.push(Key::Line(rs));

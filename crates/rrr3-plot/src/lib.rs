@@ -45,7 +45,9 @@ mod raster;
 mod render;
 
 pub use animate::{AnimationInfo, AnimationOptions, write_animation};
-pub use atlas_fig::{AtlasOptions, write_atlas_modes, write_atlas_path, write_atlas_xy};
+pub use atlas_fig::{
+    AtlasOptions, write_atlas_modes, write_atlas_path, write_atlas_xy, write_corridor_figure,
+};
 pub use data::{RunData, RunStatus};
 pub use error::PlotError;
 pub use figures::{PAPER_SNAPSHOTS, RunContext, RunFigureOptions, Snapshots, write_run_figures};

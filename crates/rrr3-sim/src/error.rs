@@ -49,4 +49,7 @@ pub enum SimError {
     /// From the control layer (e.g. a bad path).
     #[error("path: {0}")]
     Control(#[from] ControlError),
+    /// From the analysis layer (the corridor of the `planned` controller, `rrr3 corridor`).
+    #[error("corridor: {0}")]
+    Analysis(#[from] rrr3_analysis::AnalysisError),
 }

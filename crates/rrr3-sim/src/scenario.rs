@@ -6,6 +6,7 @@
 use std::path::Path;
 
 use nalgebra::Vector3;
+use rrr3_analysis::{Corridor, CorridorOptions, corridor_grid, plan_from_profile};
 use rrr3_control::{
     AlphaPlan, Controller, FixedOrientation, Gains, LogBarrier, MinimumNorm, Planned, Primitive,
     Reference, Segment, Servo, Spline, TaskPriority, TimeScaling,
@@ -990,7 +991,39 @@ impl Scenario {
         }
     }
 
+    /// The corridor options of this scenario (start α, `[corridor]`).
+    pub fn corridor_options(&self) -> CorridorOptions {
+        let k = &self.corridor;
+        CorridorOptions {
+            start_alpha_rad: self.start.alpha_rad,
+            max_turn_rad_per_m: k.max_turn_rad_per_m,
+            alpha_range_rad: k.alpha_range_rad.map(|[lo, hi]| (lo, hi)),
+            path_samples: k.path_samples,
+            alpha_samples: k.alpha_samples,
+        }
+    }
+
+    /// The orientation corridor of this scenario's path, at its grid and checked at twice
+    /// the resolution (`rrr3 corridor`).
+    ///
+    /// # Errors
+    /// Validation errors, a bad path, [`SimError::Analysis`].
+    pub fn corridor(&self, base_dir: &Path) -> Result<Corridor, SimError> {
+        self.validate()?;
+        Ok(rrr3_analysis::corridor(
+            &self.manipulator()?,
+            self.working_mode()?,
+            &self.reference(base_dir)?,
+            &self.corridor_options(),
+        )?)
+    }
+
     /// Builds the simulation. `base_dir` resolves relative files.
+    ///
+    /// For the `planned` controller this computes the corridor at the scenario's grid and
+    /// hands its smoothed profile to the controller as an [`AlphaPlan`]; without a corridor
+    /// the simulation is built all the same, with [`Simulation::blocked`] set to
+    /// [`crate::StopReason::NoCorridor`], so that the run records t = 0 and stops.
     ///
     /// # Errors
     /// Validation errors, an unreachable start pose ([`SimError::Geometry`]), a bad path.
@@ -1013,10 +1046,26 @@ impl Scenario {
                 .alpha_ref_rad
                 .unwrap_or(self.start.alpha_rad)
         });
+        let mut blocked = None;
+        let mut plan = None;
+        if self.controller.kind == ControllerKind::Planned {
+            let grid = corridor_grid(&manip, mode, &reference, &self.corridor_options())?;
+            if grid.feasible {
+                plan = Some(plan_from_profile(&manip, mode, &reference, &grid)?.0);
+            } else {
+                let b = grid.bottleneck;
+                blocked = Some(crate::StopReason::NoCorridor {
+                    s_m: b.s_m,
+                    t_s: b.t_s,
+                    point_m: [b.x_m, b.y_m],
+                    alpha_rad: b.alpha_rad,
+                });
+            }
+        }
         let model = Model::new(manip.clone());
         let mut sim = Simulation::new(
             model,
-            self.controller(),
+            self.controller_with(plan),
             reference,
             mode,
             pose,
@@ -1024,6 +1073,7 @@ impl Scenario {
             fixed_alpha,
             self.settings(),
         )?;
+        sim.blocked = blocked;
         let pl = &self.plant;
         if pl.platform_mass_scale != 1.0 || pl.link_mass_scale != 1.0 {
             let mut spec = manip.spec().clone();
