@@ -595,6 +595,31 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
 
+    // The paper's circle at ρ = 2/R, with the α that the paper's law (k = 115) and the
+    // servo (k = 115) took.
+    {
+        let sc = Scenario::paper();
+        let m = sc.manipulator()?;
+        let reference = sc.reference(Path::new("."))?;
+        let mut o = sc.corridor_options();
+        o.max_turn_rad_per_m = 2.0 / 0.07;
+        let g = rrr3::analysis::corridor_grid(&m, sc.working_mode()?, &reference, &o)?;
+        let mut servo_sc = sc.clone();
+        servo_sc.controller.kind = ControllerKind::Servo;
+        let run = RunData::from_run(&servo_sc.build(Path::new("."))?.run());
+        let ctx = RunContext {
+            scenario_name: "the paper's circle",
+            controller: "servo, k = 115 N·m",
+            run_label: "with the orientation servo",
+            manipulator: &m,
+            mode: sc.working_mode()?,
+            reference: &reference,
+            alpha0_rad: 0.0,
+            duration_s: sc.run.duration_s,
+        };
+        write_corridor_figure(&fig_dir, "corridor_paper", &ctx, &g, Some(&run), Formats::PNG)?;
+    }
+
     let doc = std::fs::read_to_string(&doc_path).unwrap_or_default();
     let doc = replace_block(&doc, "corridors", &t_corr);
     let doc = replace_block(&doc, "targets", &t_targets);
