@@ -7,9 +7,14 @@ pub type Polyline = Vec<(f64, f64)>;
 
 /// The level-`level` curves of a grid by marching squares, as polylines in the grid's
 /// coordinates. Cells with an unreachable corner are skipped, so a curve stops at the edge
-/// of the reachable region. Saddle cells are resolved by the cell-centre average.
+/// of the reachable region. Saddle cells are resolved by the cell-centre average. A grid
+/// built by hand with fewer than 2 × 2 nodes, or with `values.len() != nx·ny`, has no cells:
+/// no curves.
 pub fn contours(grid: &Grid, level: f64) -> Vec<Polyline> {
     let (nx, ny) = (grid.nx, grid.ny);
+    if nx < 2 || ny < 2 || grid.values.len() != nx * ny {
+        return Vec::new();
+    }
     // Edge ids: horizontal edge from node (i, j) to (i+1, j) is 2·(j·nx + i); vertical edge
     // from (i, j) to (i, j+1) is 2·(j·nx + i) + 1.
     let h = |i: usize, j: usize| 2 * (j * nx + i);

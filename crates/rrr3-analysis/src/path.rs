@@ -79,7 +79,7 @@ impl PathAlphaMap {
             region: Region {
                 x_min: d0,
                 x_max: if d1 > d0 { d1 } else { d0 + 1.0 },
-                y_min: self.alphas_rad[0],
+                y_min: self.alphas_rad.first().copied().unwrap_or(0.0),
                 y_max: *self.alphas_rad.last().unwrap_or(&1.0),
             },
             nx: self.points.len(),

@@ -100,6 +100,16 @@ fn contours_of_a_plane_are_one_straight_line_and_skip_unreachable_cells() {
     let lines = contours(&g, 0.0);
     assert_eq!(lines.len(), 1);
     assert!(lines[0].iter().all(|p| p.1 <= g.y(5) + 1e-12));
+    // A hand-built grid without cells, or whose values do not fill it, has no curves.
+    for (nx, ny, len) in [(0, 0, 0), (1, 5, 5), (5, 1, 5), (4, 4, 15)] {
+        let bad = Grid {
+            region,
+            nx,
+            ny,
+            values: vec![Some(1.0); len],
+        };
+        assert!(contours(&bad, 0.0).is_empty(), "{nx} × {ny}, {len} values");
+    }
 }
 
 #[test]
