@@ -1,7 +1,7 @@
-//! The per-step path allocates nothing (CONVENTIONS "Numerics"): a counting global allocator
-//! shows zero heap allocations over 1000 steps of branch-following FK + velocity set + reduced
-//! model ([`Model::evaluate`], and [`Model::evaluate_from`] as the integrator uses it) +
-//! forward dynamics + the multiplier form.
+//! The per-step path allocates nothing (the dynamics invariant of docs/ARCHITECTURE.md): a counting
+//! global allocator shows zero heap allocations over 1000 steps of branch-following FK +
+//! velocity set + reduced model ([`Model::evaluate`], and [`Model::evaluate_from`] as the
+//! integrator uses it) + forward dynamics + the multiplier form.
 //!
 //! Counting is per thread (a thread-local flag and counter): whatever the test harness's other
 //! threads, or the other test here, allocate meanwhile is not counted.

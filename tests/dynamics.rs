@@ -1,4 +1,4 @@
-//! Integration tests of the dynamics layer (SPEC §6, CONVENTIONS "Tests").
+//! Integration tests of the dynamics layer (docs/model.md §5).
 //!
 //! Invariants at random non-singular configurations in all eight working modes: M and Mθ
 //! symmetric positive definite, `Ṁ − 2C` skew-symmetric, the analytic `∂M/∂q` against central

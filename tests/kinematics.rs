@@ -983,7 +983,7 @@ proptest! {
 }
 
 /// At the paper's start pose (0.23, 0.20, 0) in mode +-+: exactly two real assembly modes
-/// (SPEC §3), one of them the IK configuration; the brute force agrees.
+/// (docs/model.md §2.3), one of them the IK configuration; the brute force agrees.
 #[test]
 fn paper_start_has_exactly_two_assembly_modes() {
     let (m, q) = rrr3::reference::paper_start();
@@ -1101,7 +1101,7 @@ fn follow_branch_treats_active_angles_modulo_two_pi() {
 // ---------------------------------------------------------------------------------------------
 
 /// Distances `|p_i − b_i|` of a pose's vertices from their base pivots, computed here from
-/// SPEC §2 independently of the library: `p1 = pc − (a/√3)·e(α + π/6)`, `p2 = p1 + a·e(α)`,
+/// docs/model.md §1.2 independently of the library: `p1 = pc − (a/√3)·e(α + π/6)`, `p2 = p1 + a·e(α)`,
 /// `p3 = p2 + a·e(α + 2π/3)`.
 fn leg_distances(m: &Manipulator, pose: &Pose) -> [f64; 3] {
     let a = m.a();

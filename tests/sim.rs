@@ -1,4 +1,4 @@
-//! Integration tests of the simulation layer on the shared paper scenario (SPEC §7–9).
+//! Integration tests of the simulation layer on the shared paper scenario (docs/model.md §6, §8–10).
 //!
 //! - The paper's run ([`Scenario::paper`]): completes, `|S|` bounded away from zero, tracking
 //!   error at integration accuracy, loop closure at FK accuracy, energy balance `ΔT = W`.
@@ -54,7 +54,7 @@ const ENERGY_RESIDUAL_J: f64 = 1e-6;
 /// (6e-8 rad, at the end of the run, where the undamped null-space motion has grown α to 2 rad).
 const ALPHA_AGREEMENT_DEG: f64 = 1e-3;
 
-/// Paper RK4 step, seconds (SPEC §8 preset).
+/// Paper RK4 step, seconds (docs/model.md §10).
 const DT_S: f64 = 1e-4;
 
 /// ZOH control rate, Hz.
@@ -68,7 +68,7 @@ const ZOH_ERROR_FACTOR: f64 = 10.0;
 /// under a millimetre), metres.
 const ZOH_E_MAX_M: f64 = 1e-3;
 
-/// Duration of the paper's circle, seconds: `T = 2π·0.07/0.2` (SPEC §8).
+/// Duration of the paper's circle, seconds: `T = 2π·0.07/0.2` (docs/model.md §8.4).
 fn circle_duration_s() -> f64 {
     std::f64::consts::TAU * 0.07 / 0.2
 }
@@ -269,7 +269,7 @@ fn paper_run_completes_away_from_the_singularity() {
     assert_eq!(s.e_max_m, e);
     assert_eq!(s.energy_residual_j, energy);
 
-    // SPEC §9, figs 9–10: α changes a lot to keep away from S = 0 — up to ≈ 0.71 rad at
+    // The paper's figs. 9–10 (docs/reproduction.md): α changes a lot to keep away from S = 0 — up to ≈ 0.71 rad at
     // t ≈ 0.9 s (top right of the circle), down to ≈ −1.17 rad at t ≈ 1.6 s (bottom left).
     // The paper's snapshots give 0.72 and −1.02 rad. (After the circle closes at 2.2 s the
     // reference holds but the undamped null-space motion keeps turning the platform: α reaches

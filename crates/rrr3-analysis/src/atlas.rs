@@ -1,6 +1,6 @@
 //! The singularity atlas: `S` over the workspace at one orientation.
 //!
-//! Each grid node is one closed-form inverse kinematics (SPEC §4) in the given working mode,
+//! Each grid node is one closed-form inverse kinematics (`docs/model.md` §2.2) in the given working mode,
 //! through the geometry crate's angle-free kernel [`OrientationIk`], built once per α: with
 //! `d = p_i − b_i`, the active link's direction is `d̂` turned by `−m_i·γ`,
 //! `cos γ = (l² + |d|² − r²)/(2 l |d|)`, and the passive link's direction is the unit vector

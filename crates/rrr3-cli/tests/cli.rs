@@ -99,7 +99,7 @@ fn ik_json_has_the_documented_fields() {
     }
     assert!(f64_at(&v, "alpha_rad").abs() <= ROUNDING);
     assert_eq!(v["modes"], "+-+", "the paper preset's working mode");
-    // det Jηφ = −a·r³·S (SPEC §5, eq. 36).
+    // det Jηφ = −a·r³·S (docs/model.md §4.1, eq. 36).
     let s = f64_at(&v, "s");
     let det = f64_at(&v, "det_j_eta_phi");
     let (a, r) = (0.135, 1.0 / 6.0);
@@ -139,7 +139,7 @@ fn fk_of_the_ik_angles_has_two_assembly_modes_one_of_them_the_ik_pose() {
     let theta = format!("{},{},{}", q.theta[0], q.theta[1], q.theta[2]);
     let v = stdout_json(&rrr3(&["fk", "--theta", &theta, "--json"]));
     let sols = v["solutions"].as_array().expect("solutions");
-    // SPEC §3: at the paper's start pose there are exactly two real assembly modes.
+    // docs/model.md §2.3: at the paper's start pose there are exactly two real assembly modes.
     assert_eq!(sols.len(), 2, "{v}");
     let matching: Vec<&Value> = sols
         .iter()

@@ -1,4 +1,4 @@
-//! Control laws behind one trait (SPEC §7).
+//! Control laws behind one trait (`docs/model.md` §6).
 
 use nalgebra::{Matrix2, Matrix2x3, Matrix3, Vector2, Vector3};
 use rrr3_dynamics::{Model, StepEval};
@@ -137,7 +137,7 @@ pub struct TaskPriority {
 }
 
 impl TaskPriority {
-    /// The paper preset: kp = 1000, kv = 2√kp, k = 115 N·m, `P = |det Jηφ|` (SPEC §7).
+    /// The paper preset: kp = 1000, kv = 2√kp, k = 115 N·m, `P = |det Jηφ|` (`docs/model.md` §6.2, §4.4).
     pub fn paper() -> Self {
         Self {
             gains: Gains::paper(),

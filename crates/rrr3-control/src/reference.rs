@@ -1,4 +1,4 @@
-//! Reference trajectories: geometric paths, time scalings, and the paper's circle (SPEC §8).
+//! Reference trajectories: geometric paths, time scalings, and the paper's circle (`docs/model.md` §8).
 //!
 //! A [`Reference`] is a sequence of segments; each is a [`Primitive`] path `p(s)`, `s ∈ [0, 1]`,
 //! traversed with a [`TimeScaling`] `s = σ(u)`, `u = (t − t0)/T`, so that
@@ -380,7 +380,7 @@ impl Reference {
         Ok(Self { segments, starts })
     }
 
-    /// The paper's circle (SPEC §8): centre (0.30, 0.20), radius 0.07, clockwise from the
+    /// The paper's circle (`docs/model.md` §8.4): centre (0.30, 0.20), radius 0.07, clockwise from the
     /// leftmost point, `β(t) = π − 2π·σ(t/T)` with cubic σ and `T = 2π·0.07/0.2` s.
     pub fn paper_circle() -> Self {
         let radius = 0.07;

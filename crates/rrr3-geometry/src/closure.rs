@@ -81,7 +81,7 @@ pub fn j_eta_phi(m: &Manipulator, t: &Trig) -> Matrix4<f64> {
 /// The singularity function (eq. 37):
 /// `S = sin(φ1 − α)·sin(φ2 − φ3) + sin(φ1 − φ2)·sin(α + 2π/3 − φ3)`.
 ///
-/// With per-leg passive lengths, `det Jηφ = −a·r1·r2·r3·S` (eq. 36, sign fixed by SPEC §5).
+/// With per-leg passive lengths, `det Jηφ = −a·r1·r2·r3·S` (eq. 36; the sign: `docs/model.md` §4.1).
 #[inline]
 pub fn singularity_s(t: &Trig) -> f64 {
     let [s1a, s23, s12, sa3] = s_terms(t);
@@ -120,7 +120,7 @@ pub fn ds_dphi(t: &Trig) -> RowVector4<f64> {
     )
 }
 
-/// Which scale the artificial potential uses (SPEC §7).
+/// Which scale the artificial potential uses (`docs/model.md` §4.4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum PotentialScale {
     /// `P = |det Jηφ| = a·r1·r2·r3·|S|`: the scale consistent with the paper's figures 6–10
@@ -178,7 +178,7 @@ pub fn platform_point(m: &Manipulator, t: &Trig, local: [f64; 2]) -> [f64; 2] {
     ]
 }
 
-/// The platform centroid `pc`, the tracked point (SPEC §2).
+/// The platform centroid `pc`, the tracked point (`docs/model.md` §1.2).
 #[inline]
 pub fn centroid(m: &Manipulator, t: &Trig) -> [f64; 2] {
     platform_point(m, t, m.centroid_local())

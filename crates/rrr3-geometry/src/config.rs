@@ -55,12 +55,12 @@ impl Sign {
     }
 }
 
-/// The working mode: one [`Sign`] per leg (SPEC §4). Written `+-+` or `+,-,+`.
+/// The working mode: one [`Sign`] per leg (`docs/model.md` §2.2). Written `+-+` or `+,-,+`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct WorkingMode(pub [Sign; 3]);
 
 impl WorkingMode {
-    /// The paper preset's mode `(+, −, +)` (SPEC §4).
+    /// The paper preset's mode `(+, −, +)` (why this one: `docs/conventions.md`).
     pub const PAPER: WorkingMode = WorkingMode([Sign::Plus, Sign::Minus, Sign::Plus]);
 
     /// All eight working modes, `+++` first.
@@ -138,7 +138,7 @@ impl FromStr for WorkingMode {
     }
 }
 
-/// A configuration `q = (θ1, θ2, θ3, φ1, φ2, φ3, α)` (SPEC §1).
+/// A configuration `q = (θ1, θ2, θ3, φ1, φ2, φ3, α)` (`docs/model.md` §1.1).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Configuration {
     /// Active joint angles θ (absolute), radians.

@@ -1,5 +1,5 @@
 //! Forward kinematics: every assembly mode from an exact univariate reduction, and branch
-//! following along a motion (SPEC §3).
+//! following along a motion (`docs/model.md` §2.3–2.4).
 //!
 //! # The reduction
 //! Write the platform as `p1 = (x, y)` and `p_j = p1 + R(α) v_j` with `v_j` the vertices in

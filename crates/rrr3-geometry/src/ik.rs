@@ -1,4 +1,4 @@
-//! Inverse kinematics in closed form (SPEC §4).
+//! Inverse kinematics in closed form (`docs/model.md` §2.2).
 
 use nalgebra::Vector3;
 
@@ -54,7 +54,7 @@ struct LegIk {
 /// `R(α)(v_i − g)`; [`OrientationIk::trig_at`] then solves every leg at a centroid `(x, y)`
 /// with square roots and divisions only. With `d = p_i − b_i`,
 /// `cos γ = (l² + |d|² − r²)/(2 l |d|)`, `sin γ = m_i·√(1 − cos² γ)`, the active link's
-/// direction is `e(θ_i) = R(−γ)·d/|d|` (SPEC §4: `θ_i = atan2(d) − m_i·acos(cos γ)`), and
+/// direction is `e(θ_i) = R(−γ)·d/|d|` (`docs/model.md` §2.2: `θ_i = atan2(d) − m_i·acos(cos γ)`), and
 /// the passive link's is the unit vector of `d − l e(θ_i)`.
 ///
 /// ```
@@ -233,11 +233,11 @@ mod tests {
         }
     }
 
-    /// The kernel's cos/sin equal SPEC §4's angle formula,
+    /// The kernel's cos/sin equal the angle formula of `docs/model.md` §2.2,
     /// `θ_i = atan2(d) − m_i·acos(cos γ)`, `φ_i = atan2(d − l e(θ_i))`, over a grid of
     /// centroids, orientations and all eight modes.
     #[test]
-    fn kernel_equals_the_angle_formula_of_spec_4() {
+    fn kernel_equals_the_angle_formula() {
         let m = Manipulator::paper();
         let mut checked = 0;
         for mode in WorkingMode::all() {

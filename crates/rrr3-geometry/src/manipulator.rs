@@ -1,4 +1,4 @@
-//! The mechanism: base points, platform, links, masses and inertias (SPEC §2).
+//! The mechanism: base points, platform, links, masses and inertias (`docs/model.md` §1.2).
 
 use crate::GeometryError;
 
@@ -47,7 +47,7 @@ pub struct Manipulator {
 pub const MIN_BASE_AREA_RATIO: f64 = 1e-6;
 
 impl ManipulatorSpec {
-    /// The manipulator of the paper's section 5 with the equilateral base (SPEC §2):
+    /// The manipulator of the paper's section 5 with the equilateral base (`docs/model.md` §1.2):
     /// `b = 0.54`, `a = b/4`, `l = 1/4`, `r = 1/6`, the paper's masses and inertias.
     pub fn paper() -> Self {
         let b = 0.54;
@@ -163,7 +163,7 @@ impl Manipulator {
         Ok(Self { spec, vertex })
     }
 
-    /// The paper's manipulator (SPEC §2), already validated.
+    /// The paper's manipulator (`docs/model.md` §1.2), already validated.
     pub fn paper() -> Self {
         // The preset is a constant that satisfies every check of `new`.
         Self::new(ManipulatorSpec::paper()).expect("the paper preset is valid")

@@ -22,7 +22,7 @@ use rrr3_analysis::{
     path_distance_at, path_points,
 };
 
-/// The paper's snapshot poses of figs. 9 and 10 (SPEC §9), `(x, y, α)` in m, m, rad.
+/// The paper's snapshot poses of figs. 9 and 10 (as printed; `docs/reproduction.md` compares them), `(x, y, α)` in m, m, rad.
 pub const PAPER_SNAPSHOTS: [Pose; 5] = [
     Pose {
         x_m: 0.2325,

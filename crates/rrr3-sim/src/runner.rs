@@ -1,5 +1,5 @@
 //! The simulation loop: fixed-step RK4 or adaptive Dormand–Prince 5(4) on the state
-//! `(θ, θ̇, W)`, with branch-following FK at every stage (SPEC §6, §8).
+//! `(θ, θ̇, W)`, with branch-following FK at every stage (`docs/model.md` §9).
 //!
 //! `W = ∫τ·θ̇ dt` is integrated with the state so that the energy balance `ΔT = W` can be
 //! checked to integration accuracy.

@@ -43,7 +43,7 @@ pub struct Scenario {
     pub corridor: CorridorConfig,
 }
 
-/// The mechanism (SPEC §2). Defaults: the paper's manipulator with the equilateral base.
+/// The mechanism (`docs/model.md` §1.2). Defaults: the paper's manipulator with the equilateral base.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ManipulatorConfig {
@@ -67,7 +67,7 @@ pub struct ManipulatorConfig {
     pub platform_mass_kg: f64,
     /// Platform inertia about its centroid, kg·m².
     pub platform_inertia_kg_m2: f64,
-    /// Working mode, e.g. `"+-+"` (SPEC §4).
+    /// Working mode, e.g. `"+-+"` (`docs/model.md` §2.2).
     pub working_mode: String,
 }
 
@@ -463,7 +463,7 @@ fn finite(key: &str, v: f64) -> Result<(), SimError> {
 }
 
 impl Scenario {
-    /// The paper's section-5 scenario (SPEC §8).
+    /// The paper's section-5 scenario (`docs/model.md` §10).
     pub fn paper() -> Self {
         Self {
             name: "paper-circle".into(),

@@ -1,7 +1,8 @@
 //! Parameter sweeps: the same scenario run over a range of one parameter, in parallel.
 //!
 //! The paper tuned `k` "through numerical experiments" and warns that it must be tuned;
-//! SPEC §9 notes that the undamped null-space motion makes success sensitive to `k`. A sweep
+//! The paper's law leaves its null-space motion undamped (`docs/model.md` §6.2), which makes
+//! success sensitive to `k`. A sweep
 //! shows exactly where the scheme works, and how model mismatch or a sampled controller
 //! changes that.
 

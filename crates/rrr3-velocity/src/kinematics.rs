@@ -1,4 +1,4 @@
-//! The velocity set at one configuration (SPEC §5, eqs. 10–15).
+//! The velocity set at one configuration (`docs/model.md` §3, eqs. 10–15).
 
 use nalgebra::{
     Matrix2x3, Matrix3, Matrix4, Matrix4x3, RowVector3, RowVector4, SMatrix, SVector, Vector2,

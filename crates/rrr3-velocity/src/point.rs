@@ -115,7 +115,7 @@ impl PointChain {
         }
     }
 
-    /// The platform centroid, the tracked point of the task (SPEC §2), through leg 1.
+    /// The platform centroid, the tracked point of the task (`docs/model.md` §1.2), through leg 1.
     pub fn centroid(m: &Manipulator) -> Self {
         Self::new(m, BodyId::Platform, m.centroid_local(), 0)
     }
