@@ -1,38 +1,17 @@
-//! # rrr3-plot: figures, atlas figures and animations
+#![doc = include_str!("../README.md")]
+//! ## The API
 //!
-//! The drawing layer of rrr3, built on `rrr3-geometry` (the platform), `rrr3-control` (the
-//! reference path), `rrr3-analysis` (the maps of S it draws: the atlas grid, the
-//! (path, α) map, contours) and `rrr3-sim` (run records, stop reasons, scenario files). It
-//! draws with plotters to SVG and PNG (text through a bundled DejaVu Sans, so no system font
-//! is needed) and encodes GIFs with the `gif` crate. It computes no map itself: the numbers
-//! come from `rrr3-analysis`.
+//! Built on `rrr3-geometry` (the platform), `rrr3-control` (the reference path), `rrr3-analysis`
+//! (the maps of S it draws) and `rrr3-sim` (run records, stop reasons, scenario files).
 //!
-//! - Run figures ([`write_run_figures`]): the paper's figs. 4–8 (path, errors in mm, α(t),
-//!   S(t) beside S at fixed α0 along the same path, torques) and the S(x, y) contour
-//!   snapshots of figs. 2, 9 and 10, plus the |S|(path position, α) map with the α the
-//!   controller took. A failed run is drawn up to its last record with `FAILED: <reason>`
-//!   in every title.
-//! - Atlas figures: `S(x, y)` at one α and working mode ([`write_atlas_xy`]), the eight
-//!   working modes side by side ([`write_atlas_modes`]) and `S` over (path position, α)
-//!   ([`write_atlas_path`]), from `rrr3_analysis::atlas_grid`, `rrr3_analysis::contours` and
-//!   `rrr3_analysis::path_alpha_map`.
-//! - The animation ([`write_animation`]): base, legs, platform, the path and the trace, and
-//!   the S = 0 curve of the current α.
+//! - Run figures ([`write_run_figures`], [`RunContext`], [`RunFigureOptions`], [`Snapshots`]).
+//! - Atlas figures: [`write_atlas_xy`], [`write_atlas_modes`], [`write_atlas_path`] and
+//!   [`write_corridor_figure`], from `rrr3_analysis::atlas_grid`, `rrr3_analysis::contours`,
+//!   `rrr3_analysis::path_alpha_map` and `rrr3_analysis::corridor`.
+//! - The animation ([`write_animation`], [`AnimationOptions`]).
+//! - The success matrix of a controller study ([`write_success_matrix`]).
 //!
-//! It deliberately knows nothing about integrating a run or parsing command lines: runs come
-//! in as records ([`RunData`]), from memory or from the `timeseries.csv` that `rrr3 run`
-//! writes.
-//!
-//! ```
-//! use rrr3_analysis::Region;
-//! use rrr3_plot::PlotError;
-//! // The analysis layer's errors reach a figure's caller wrapped, with their data.
-//! let empty = Region { x_min: 1.0, x_max: 0.0, y_min: 0.0, y_max: 1.0 };
-//! assert!(matches!(
-//!     empty.validate().map_err(PlotError::from),
-//!     Err(PlotError::Analysis(rrr3_analysis::AnalysisError::EmptyRegion { .. }))
-//! ));
-//! ```
+//! Runs come in as [`RunData`], from memory or from a `timeseries.csv`. Errors are [`PlotError`].
 
 mod animate;
 mod atlas_fig;

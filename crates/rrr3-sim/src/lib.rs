@@ -1,24 +1,15 @@
-//! # rrr3-sim: the simulation runner
+#![doc = include_str!("../README.md")]
+//! ## The API
 //!
-//! Built on `rrr3-control`. It integrates the closed loop on the state `(θ, θ̇)` with
-//! fixed-step RK4 or adaptive Dormand–Prince 5(4), running branch-following FK at every
-//! stage, with the controller either continuous (inside every stage) or sampled with a
-//! zero-order hold ([`Simulation`]). Why a run stopped is a [`StopReason`]; a failed run keeps
-//! every record up to the failure. Scenarios are TOML files ([`Scenario`]), and runs are
-//! written as `timeseries.csv` and `summary.json` ([`write_csv`], [`write_summary`]).
-//!
-//! It knows nothing about plotting or command lines.
-//!
-//! ```
-//! use rrr3_sim::{Scenario, StopReason};
-//! let mut sc = Scenario::paper();
-//! sc.run.duration_s = 0.01; // a short piece of the paper's run
-//! let sim = sc.build(std::path::Path::new("."))?;
-//! let run = sim.run();
-//! assert_eq!(run.stop, StopReason::Completed);
-//! assert!(run.records.iter().all(|r| r.loop_residual_m <= 1e-12));
-//! # Ok::<(), rrr3_sim::SimError>(())
-//! ```
+//! [`Simulation`] integrates the closed loop on the state `(θ, θ̇, W)` with fixed-step RK4 or
+//! adaptive Dormand–Prince 5(4) ([`Integrator`]), running branch-following FK at every stage,
+//! with the controller either continuous (inside every stage) or sampled with a zero-order hold
+//! ([`ControlTiming`]); settings are [`RunSettings`]. A run gives a [`RunResult`]: its
+//! [`Record`]s and a [`StopReason`]. Scenarios are TOML files ([`Scenario`], the commented
+//! template [`PAPER_TEMPLATE`]), runs are written as `timeseries.csv` and `summary.json`
+//! ([`write_csv`], [`write_summary`], columns [`CSV_COLUMNS`]), and [`sweep()`] runs a scenario
+//! over a range of one parameter ([`SweepParam`]). Errors are [`SimError`]. The integrator and the
+//! stop conditions: `docs/model.md` §9.
 
 mod error;
 mod output;
