@@ -501,7 +501,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let groups: Vec<ColumnGroup> = CTLS
         .iter()
         .map(|c| ColumnGroup {
-            name: c.name.replace(" + damping 5/s", "+c5"),
+            name: match c.name {
+                "paper + damping 5/s" => "paper, damping 5/s".into(),
+                "fixed-orientation" => "fixed α".into(),
+                "no-avoidance" => "none".into(),
+                other => other.into(),
+            },
             columns: if c.kind.uses_k() {
                 KS.iter().map(|k| format!("{k}")).collect()
             } else {
@@ -617,7 +622,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             alpha0_rad: 0.0,
             duration_s: sc.run.duration_s,
         };
-        write_corridor_figure(&fig_dir, "corridor_paper", &ctx, &g, Some(&run), Formats::PNG)?;
+        write_corridor_figure(
+            &fig_dir,
+            "corridor_paper",
+            &ctx,
+            &g,
+            Some(&run),
+            Formats::PNG,
+        )?;
     }
 
     let doc = std::fs::read_to_string(&doc_path).unwrap_or_default();

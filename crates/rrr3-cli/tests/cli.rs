@@ -374,3 +374,88 @@ fn a_failed_run_exits_non_zero_and_still_writes_both_files() {
     // The CSV writes 12 significant digits, the JSON the shortest round-trip form.
     assert!((rows.last().expect("rows")[0] - t_end).abs() <= 1e-12);
 }
+
+#[test]
+fn corridor_json_contract_exit_codes_and_files() {
+    // The paper's circle: a corridor exists (exit 0); the JSON carries the contract fields.
+    let dir = TempDir::new("corridor");
+    let out = rrr3(&[
+        "corridor",
+        "--json",
+        "--max-turn-rad-per-m",
+        "28.571428571428573",
+        "--out",
+        dir.0.to_str().unwrap(),
+        "--png-only",
+    ]);
+    let v = stdout_json(&out);
+    assert_eq!(v["feasible"], Value::Bool(true));
+    let margin = f64_at(&v, "margin");
+    // The target (an independent implementation): 0.637 ± 0.005, and 0.629 at α = 0.
+    assert!((margin - 0.637).abs() <= 0.005, "{margin}");
+    assert!((f64_at(&v, "fixed_orientation_min_abs_s") - 0.629).abs() <= 0.005);
+    assert_eq!(vec_at(&v, "grid"), vec![400.0, 720.0]);
+    assert_eq!(v["converged"], Value::Bool(true));
+    assert!((f64_at(&v, "max_turn_rad_per_m") - 2.0 / 0.07).abs() < ROUNDING);
+    for k in ["s_m", "t_s", "x_m", "y_m", "alpha_rad"] {
+        assert!(v["bottleneck"][k].is_f64(), "bottleneck.{k}");
+    }
+    // corridor.csv: one row per path sample, the contract's columns, |S| ≥ m* everywhere.
+    let csv = std::fs::read_to_string(dir.0.join("corridor.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("s_m,t_s,x_m,y_m,alpha_rad,abs_s"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 400);
+    assert!(rows.iter().all(|r| r[5] >= margin - 1e-15));
+    assert!(dir.0.join("corridor.png").exists());
+
+    // An out-of-reach line: no corridor (exit 1), and the output says where it is blocked.
+    let sc = dir.0.join("line.toml");
+    std::fs::write(
+        &sc,
+        "[path]\nkind = \"line\"\nfrom_m = [0.23, 0.20]\nto_m = [0.23, 0.90]\n",
+    )
+    .unwrap();
+    let out = rrr3(&["corridor", "--json", "--config", sc.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["feasible"], Value::Bool(false));
+    assert_eq!(f64_at(&v, "margin"), 0.0);
+    let s = v["bottleneck"]["s_m"].as_f64().unwrap();
+    assert!(s > 0.0 && s < 0.7, "{s}");
+
+    // Bad input: exit 2 and the key named.
+    let out = rrr3(&["corridor", "--max-turn-rad-per-m", "-1"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("corridor.max_turn_rad_per_m"), "{err}");
+}
+
+#[test]
+fn run_accepts_the_new_controllers() {
+    for c in ["servo", "barrier", "planned"] {
+        let dir = TempDir::new(c);
+        let out = rrr3(&[
+            "run",
+            "--controller",
+            c,
+            "--no-plots",
+            "--dt",
+            "0.0005",
+            "--out",
+            dir.0.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{c}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let s: Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.0.join("summary.json")).unwrap())
+                .unwrap();
+        assert_eq!(s["status"], Value::String("completed".into()), "{c}");
+        assert_eq!(s["scenario"]["controller"]["kind"], Value::String(c.into()));
+    }
+}

@@ -57,6 +57,7 @@ const CELL_W: i32 = 17;
 const CELL_H: i32 = 20;
 const ROW_LABEL_W: i32 = 190;
 const GROUP_GAP: i32 = 8;
+const SINGLE_W: i32 = 70;
 const HEADER_H: i32 = 56;
 const LEGEND_H: i32 = 70;
 
@@ -84,16 +85,28 @@ impl SuccessMatrix {
         Ok(())
     }
 
-    /// x of the left edge of column `c` (counted across groups).
-    fn column_x(&self, c: usize) -> i32 {
+    /// Width of the columns of group `g`: a group of one column is wide enough for its name.
+    fn width_of(&self, g: usize) -> i32 {
+        if self.groups[g].columns.len() == 1 {
+            SINGLE_W
+        } else {
+            CELL_W
+        }
+    }
+
+    /// x of the left edge of column `c` (counted across groups) and its width.
+    fn column_x(&self, c: usize) -> (i32, i32) {
         let mut seen = 0;
+        let mut x = ROW_LABEL_W;
         for (g, grp) in self.groups.iter().enumerate() {
+            let w = self.width_of(g);
             if c < seen + grp.columns.len() {
-                return ROW_LABEL_W + g as i32 * GROUP_GAP + c as i32 * CELL_W;
+                return (x + (c - seen) as i32 * w, w);
             }
             seen += grp.columns.len();
+            x += grp.columns.len() as i32 * w + GROUP_GAP;
         }
-        ROW_LABEL_W + self.groups.len() as i32 * GROUP_GAP + c as i32 * CELL_W
+        (x, CELL_W)
     }
 }
 
@@ -124,7 +137,7 @@ impl Painter for MatrixFigure<'_> {
         self.name.clone()
     }
     fn size(&self) -> (u32, u32) {
-        let w = self.m.column_x(self.m.n_columns()) + 20;
+        let w = self.m.column_x(self.m.n_columns()).0 + 20;
         let h = 54 + HEADER_H + self.m.rows.len() as i32 * CELL_H + LEGEND_H;
         (w.max(760) as u32, h as u32)
     }
@@ -143,8 +156,9 @@ impl Painter for MatrixFigure<'_> {
         // Group headers and column labels.
         let mut c0 = 0;
         for grp in &self.m.groups {
-            let x0 = self.m.column_x(c0);
-            let x1 = self.m.column_x(c0 + grp.columns.len() - 1) + CELL_W;
+            let x0 = self.m.column_x(c0).0;
+            let (xl, wl) = self.m.column_x(c0 + grp.columns.len() - 1);
+            let x1 = xl + wl;
             area.draw(&Text::new(
                 grp.name.clone(),
                 ((x0 + x1) / 2, 12),
@@ -155,7 +169,8 @@ impl Painter for MatrixFigure<'_> {
                 BLACK.stroke_width(1),
             ))?;
             for (k, lab) in grp.columns.iter().enumerate() {
-                let x = self.m.column_x(c0 + k) + CELL_W / 2;
+                let (xc, wc) = self.m.column_x(c0 + k);
+                let x = xc + wc / 2;
                 // Column labels stacked in two lines to fit narrow cells.
                 let y = if k % 2 == 0 { 33 } else { 46 };
                 area.draw(&Text::new(lab.clone(), (x, y), font(10).pos(centre)))?;
@@ -171,14 +186,14 @@ impl Painter for MatrixFigure<'_> {
                 font(12).pos(right),
             ))?;
             for (c, cell) in row.iter().enumerate() {
-                let x = self.m.column_x(c);
+                let (x, w) = self.m.column_x(c);
                 area.draw(&Rectangle::new(
-                    [(x, y), (x + CELL_W - 1, y + CELL_H - 1)],
+                    [(x, y), (x + w - 1, y + CELL_H - 1)],
                     cell_colour(cell).filled(),
                 ))?;
                 if matches!(cell, CellOutcome::NotRun) {
                     area.draw(&Rectangle::new(
-                        [(x, y), (x + CELL_W - 1, y + CELL_H - 1)],
+                        [(x, y), (x + w - 1, y + CELL_H - 1)],
                         RGBColor(220, 220, 220).stroke_width(1),
                     ))?;
                 }
