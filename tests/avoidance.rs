@@ -34,6 +34,19 @@ fn states() -> Vec<(Configuration, Vector3<f64>)> {
     out
 }
 
+/// FK, velocity set and reduced model at a state (its own start as the FK predictor).
+fn evaluated(model: &Model, q: &Configuration, td: &Vector3<f64>) -> rrr3::dynamics::StepEval {
+    model
+        .evaluate(
+            q,
+            &q.theta,
+            td,
+            PotentialScale::DetJEtaPhi,
+            &BranchOptions::default(),
+        )
+        .expect("a regular state")
+}
+
 fn reference_point(k: usize) -> RefPoint {
     let f = k as f64;
     RefPoint {
@@ -54,15 +67,7 @@ fn servo_imposes_its_alpha_acceleration_exactly_and_leaves_tracking_untouched() 
         scan_points: 720,
     };
     for (k, (q, td)) in states().into_iter().enumerate() {
-        let eval = model
-            .evaluate(
-                &q,
-                &q.theta,
-                &td,
-                PotentialScale::DetJEtaPhi,
-                &BranchOptions::default(),
-            )
-            .unwrap();
+        let eval = evaluated(&model, &q, &td);
         let input = ControlInput {
             model: &model,
             eval: &eval,
@@ -115,15 +120,7 @@ fn servo_at_k_zero_freezes_the_orientation() {
         scan_points: 720,
     };
     for (k, (q, td)) in states().into_iter().enumerate() {
-        let eval = model
-            .evaluate(
-                &q,
-                &q.theta,
-                &td,
-                PotentialScale::DetJEtaPhi,
-                &BranchOptions::default(),
-            )
-            .unwrap();
+        let eval = evaluated(&model, &q, &td);
         let out = servo
             .compute(&ControlInput {
                 model: &model,
@@ -193,9 +190,7 @@ fn log_barrier_torque_is_the_gradient_of_log_det_by_finite_differences() {
     };
     let opts = BranchOptions::default();
     for (k, (q, td)) in states().into_iter().enumerate() {
-        let eval = model
-            .evaluate(&q, &q.theta, &td, PotentialScale::DetJEtaPhi, &opts)
-            .unwrap();
+        let eval = evaluated(&model, &q, &td);
         let out = barrier
             .compute(&ControlInput {
                 model: &model,
@@ -241,15 +236,7 @@ fn planned_follows_its_plan_on_the_full_task() {
         plan: plan.clone(),
     };
     for (k, (q, td)) in states().into_iter().enumerate() {
-        let eval = model
-            .evaluate(
-                &q,
-                &q.theta,
-                &td,
-                PotentialScale::DetJEtaPhi,
-                &BranchOptions::default(),
-            )
-            .unwrap();
+        let eval = evaluated(&model, &q, &td);
         let t = 0.137 * k as f64;
         let out = ctl
             .compute(&ControlInput {
