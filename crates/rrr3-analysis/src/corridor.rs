@@ -261,7 +261,14 @@ pub(crate) struct DpResult {
 
 /// Sliding-window maximum of `prev` with window `[j − w, j + w]` (circular if `periodic`):
 /// writes the maximum and the signed offset of its argmax.
-pub(crate) fn window_max(prev: &[f64], w: usize, periodic: bool, out: &mut [f64], arg: &mut [i32]) {
+pub(crate) fn window_max(
+    prev: &[f64],
+    w: usize,
+    periodic: bool,
+    out: &mut [f64],
+    arg: &mut [i32],
+    ext: &mut Vec<f64>,
+) {
     let n = prev.len();
     if periodic && 2 * w + 1 >= n {
         // The window is the whole row: one maximum, reached by the shortest offset.
@@ -283,45 +290,60 @@ pub(crate) fn window_max(prev: &[f64], w: usize, periodic: bool, out: &mut [f64]
         }
         return;
     }
-    let w = w as i64;
-    let n_i = n as i64;
-    let val = |k: i64| -> f64 {
+    // The row extended by w cells on each side (wrapped, or −∞ past a non-periodic edge), so
+    // that the window of column j is ext[j .. j + 2w].
+    ext.clear();
+    ext.extend((0..n + 2 * w).map(|k| {
+        let k = k as i64 - w as i64;
         if periodic {
-            prev[k.rem_euclid(n_i) as usize]
-        } else if (0..n_i).contains(&k) {
+            prev[k.rem_euclid(n as i64) as usize]
+        } else if (0..n as i64).contains(&k) {
             prev[k as usize]
         } else {
             f64::NEG_INFINITY
         }
-    };
-    // Monotone deque of positions k with decreasing values; capacity 2w + 1.
-    let mut dq: std::collections::VecDeque<i64> =
-        std::collections::VecDeque::with_capacity(2 * w as usize + 2);
-    for k in -w..n_i + w {
-        let v = val(k);
-        while let Some(&b) = dq.back() {
-            if val(b) <= v {
-                dq.pop_back();
-            } else {
-                break;
-            }
-        }
-        dq.push_back(k);
-        let j = k - w;
-        if j >= 0 {
-            while let Some(&f) = dq.front() {
-                if f < j - w {
-                    dq.pop_front();
-                } else {
-                    break;
+    }));
+    if w <= DIRECT_SCAN_MAX_WINDOW {
+        // Small windows (the usual case: w = 3 at the default grid): scan them, preferring
+        // the smallest turn among equal maxima so that profiles stay straight where they can.
+        for j in 0..n {
+            let win = &ext[j..=j + 2 * w];
+            let (mut bd, mut bv) = (0i32, win[w]);
+            for d in 1..=w {
+                for (off, v) in [(d as i32, win[w + d]), (-(d as i32), win[w - d])] {
+                    if v > bv {
+                        (bd, bv) = (off, v);
+                    }
                 }
             }
-            let f = *dq.front().unwrap_or(&j);
-            out[j as usize] = val(f);
-            arg[j as usize] = (f - j) as i32;
+            out[j] = bv;
+            arg[j] = bd;
+        }
+        return;
+    }
+    // Large windows: a monotone deque of positions in ext with decreasing values.
+    let mut dq: std::collections::VecDeque<usize> =
+        std::collections::VecDeque::with_capacity(2 * w + 2);
+    for k in 0..n + 2 * w {
+        let v = ext[k];
+        while dq.back().is_some_and(|&b| ext[b] <= v) {
+            dq.pop_back();
+        }
+        dq.push_back(k);
+        if k >= 2 * w {
+            let j = k - 2 * w;
+            while dq.front().is_some_and(|&f| f < j) {
+                dq.pop_front();
+            }
+            let f = *dq.front().unwrap_or(&(j + w));
+            out[j] = ext[f];
+            arg[j] = f as i32 - (j + w) as i32;
         }
     }
 }
+
+/// Windows up to this many cells each side are scanned directly; wider ones use the deque.
+const DIRECT_SCAN_MAX_WINDOW: usize = 12;
 
 /// The dynamic programme over `ns × na` values with start column `j_start`:
 /// `combine(value, best_predecessor)` gives a cell's score (`−∞`: dead); the start cell's
@@ -353,6 +375,7 @@ pub(crate) fn dp(
     }
     let mut best = vec![0.0; na];
     let mut next = vec![0.0; na];
+    let mut ext = Vec::with_capacity(na + 2 * w);
     for i in 1..ns {
         window_max(
             &cur,
@@ -360,6 +383,7 @@ pub(crate) fn dp(
             periodic,
             &mut best,
             &mut from[i * na..(i + 1) * na],
+            &mut ext,
         );
         let row = &values[i * na..(i + 1) * na];
         let mut alive = false;

@@ -100,6 +100,25 @@ fn dp_margin_equals_brute_force_over_all_slope_bounded_profiles() {
         }
     }
     assert!(cases > 100, "too few feasible cases: {cases}");
+    // Wide windows (w > 12) take the monotone-deque path; whole-row windows the shortcut.
+    for trial in 0..60 {
+        let ns = 2 + trial % 2;
+        let na = 28 + trial % 13;
+        let w = 13 + trial % 3;
+        let periodic = trial % 2 == 1 || trial % 5 == 0;
+        let j0 = (trial * 11) % na;
+        let values: Vec<f64> = (0..ns * na)
+            .map(|_| {
+                let u = rng.next();
+                if u < 0.3 { f64::NEG_INFINITY } else { u }
+            })
+            .collect();
+        let want = brute(&values, ns, na, j0, w, periodic);
+        match bottleneck_profile(&values, ns, na, j0, w, periodic) {
+            Ok((m, _)) => assert_eq!(m, want, "wide trial {trial}"),
+            Err(_) => assert_eq!(want, f64::NEG_INFINITY, "wide trial {trial}"),
+        }
+    }
 }
 
 #[test]
