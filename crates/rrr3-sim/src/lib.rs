@@ -30,6 +30,7 @@ mod sweep;
 
 pub use error::SimError;
 pub use grid::{Grid, GridAxis, GridRow, MAX_GRID_POINTS, Shard, run_grid};
+pub use output::summary_json;
 pub use output::{CSV_COLUMNS, Summary, record_row, write_csv, write_summary};
 pub use runner::{
     ControlTiming, DEFAULT_S_STOP, Integrator, Record, RunResult, RunSettings, Simulation, State,

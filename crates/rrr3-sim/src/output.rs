@@ -206,15 +206,15 @@ impl Summary {
     }
 }
 
-/// Writes `summary.json`: the [`Summary`] and the scenario that ran.
+/// The body of `summary.json`: the [`Summary`]'s fields and, under `"scenario"`, the
+/// scenario that ran.
 ///
 /// # Errors
-/// [`SimError::Io`], [`SimError::Serialize`].
-pub fn write_summary(
-    path: &Path,
+/// [`SimError::Serialize`].
+pub fn summary_json(
     summary: &Summary,
     scenario: &impl Serialize,
-) -> Result<(), SimError> {
+) -> Result<serde_json::Value, SimError> {
     let mut v = serde_json::to_value(summary).map_err(|e| SimError::Serialize {
         what: "summary.json",
         message: e.to_string(),
@@ -226,6 +226,19 @@ pub fn write_summary(
     if let serde_json::Value::Object(map) = &mut v {
         map.insert("scenario".into(), sc);
     }
+    Ok(v)
+}
+
+/// Writes `summary.json`: the [`Summary`] and the scenario that ran ([`summary_json`]).
+///
+/// # Errors
+/// [`SimError::Io`], [`SimError::Serialize`].
+pub fn write_summary(
+    path: &Path,
+    summary: &Summary,
+    scenario: &impl Serialize,
+) -> Result<(), SimError> {
+    let v = summary_json(summary, scenario)?;
     let text = serde_json::to_string_pretty(&v).map_err(|e| SimError::Serialize {
         what: "summary.json",
         message: e.to_string(),

@@ -1,0 +1,445 @@
+//! The geometry and velocity layers: the mechanism, configurations, IK, FK, and the
+//! Jacobians as numpy arrays.
+
+use nalgebra::Vector3;
+use numpy::{PyArray1, PyArray2};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyTuple, PyType};
+use rrr3_geometry::{
+    BranchOptions, Configuration, Manipulator, Pose, PotentialScale, Trig, WorkingMode, closure,
+};
+use rrr3_velocity::{Kinematics, PointChain};
+
+use crate::convert::{array1, array2, vector};
+use crate::errors;
+
+/// The mechanism: base pivots, platform, link lengths, masses and inertias.
+///
+/// Make one with ``Manipulator.paper()`` or ``Manipulator.from_toml(text)``.
+#[pyclass(name = "Manipulator", module = "rrr3", frozen)]
+pub struct PyManipulator {
+    pub inner: Manipulator,
+}
+
+#[pymethods]
+impl PyManipulator {
+    /// The manipulator of the paper's section 5 (equilateral base of side 0.54 m,
+    /// a = 0.135 m, l = 0.25 m, r = 1/6 m, the paper's masses and inertias).
+    #[staticmethod]
+    fn paper() -> Self {
+        Self {
+            inner: Manipulator::paper(),
+        }
+    }
+
+    /// A manipulator from TOML text: either a whole scenario file (its ``[manipulator]``
+    /// table is used) or the keys of that table alone (``platform_side_m = 0.135`` …).
+    /// Omitted keys take the paper's values; unknown keys and bad values raise
+    /// ``rrr3.ScenarioError`` (a ``ValueError``) naming the key.
+    #[staticmethod]
+    fn from_toml(text: &str) -> PyResult<Self> {
+        let table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+            errors::sim(rrr3_sim::SimError::Parse {
+                key: ".".into(),
+                message: e.message().to_string(),
+            })
+        })?;
+        let sc = if table.contains_key("manipulator") {
+            rrr3_sim::Scenario::from_toml(text)
+        } else {
+            let mut t = toml::Table::new();
+            t.insert("manipulator".into(), toml::Value::Table(table));
+            rrr3_sim::Scenario::from_toml(&t.to_string())
+        }
+        .map_err(errors::sim)?;
+        Ok(Self {
+            inner: sc.manipulator().map_err(errors::sim)?,
+        })
+    }
+
+    /// Base pivots b1, b2, b3 (3×2), metres.
+    #[getter]
+    fn base_m<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let b = self.inner.spec().base_m;
+        array2(py, &nalgebra::Matrix3x2::from_fn(|i, j| b[i][j]))
+    }
+
+    /// Platform side a, metres.
+    #[getter]
+    fn platform_side_m(&self) -> f64 {
+        self.inner.a()
+    }
+
+    /// Active link lengths l1..l3, metres.
+    #[getter]
+    fn active_length_m<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.inner.spec().active_length_m)
+    }
+
+    /// Passive link lengths r1..r3, metres.
+    #[getter]
+    fn passive_length_m<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.inner.spec().passive_length_m)
+    }
+
+    /// Active link masses, kg (uniform rods: mass centre at l/2).
+    #[getter]
+    fn active_mass_kg<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.inner.spec().active_body.map(|b| b.mass_kg))
+    }
+
+    /// Active link inertias about their mass centres, kg·m².
+    #[getter]
+    fn active_inertia_kg_m2<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.inner.spec().active_body.map(|b| b.inertia_kg_m2))
+    }
+
+    /// Passive link masses, kg (uniform rods: mass centre at r/2).
+    #[getter]
+    fn passive_mass_kg<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.inner.spec().passive_body.map(|b| b.mass_kg))
+    }
+
+    /// Passive link inertias about their mass centres, kg·m².
+    #[getter]
+    fn passive_inertia_kg_m2<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.inner.spec().passive_body.map(|b| b.inertia_kg_m2))
+    }
+
+    /// Platform mass, kg (mass centre at the centroid).
+    #[getter]
+    fn platform_mass_kg(&self) -> f64 {
+        self.inner.spec().platform_body.mass_kg
+    }
+
+    /// Platform inertia about its centroid, kg·m².
+    #[getter]
+    fn platform_inertia_kg_m2(&self) -> f64 {
+        self.inner.spec().platform_body.inertia_kg_m2
+    }
+
+    /// The platform vertices p1, p2, p3 in the platform frame (3×2; p1 at the origin,
+    /// p1→p2 along x), metres.
+    #[getter]
+    fn vertices_local_m<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        array2(
+            py,
+            &nalgebra::Matrix3x2::from_fn(|i, j| self.inner.vertex(i)[j]),
+        )
+    }
+
+    /// The platform centroid in the platform frame, metres.
+    #[getter]
+    fn centroid_local_m<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.inner.centroid_local())
+    }
+
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other
+            .cast::<PyManipulator>()
+            .is_ok_and(|o| o.get().inner == self.inner)
+    }
+
+    fn __repr__(&self) -> String {
+        let s = self.inner.spec();
+        format!(
+            "Manipulator(platform_side_m={}, active_length_m={:?}, passive_length_m={:?})",
+            s.platform_side_m, s.active_length_m, s.passive_length_m
+        )
+    }
+}
+
+/// A configuration q = (θ1, θ2, θ3, φ1, φ2, φ3, α): absolute angles, radians.
+///
+/// ``ik``, ``fk_all`` and ``follow_branch`` return solved ones (η(q) = 0);
+/// ``Configuration(theta, phi, alpha)`` builds one from numbers.
+#[pyclass(name = "Configuration", module = "rrr3", frozen)]
+#[derive(Clone)]
+pub struct PyConfiguration {
+    pub q: Configuration,
+}
+
+#[pymethods]
+impl PyConfiguration {
+    #[new]
+    fn new(theta: &Bound<'_, PyAny>, phi: &Bound<'_, PyAny>, alpha: f64) -> PyResult<Self> {
+        Ok(Self {
+            q: Configuration {
+                theta: vector::<3>(theta, "theta")?,
+                phi: vector::<3>(phi, "phi")?,
+                alpha,
+            },
+        })
+    }
+
+    /// A configuration from the 7-vector q = (θ1, θ2, θ3, φ1, φ2, φ3, α).
+    #[staticmethod]
+    fn from_q(q: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Ok(Self {
+            q: Configuration::from_q(&vector::<7>(q, "q")?),
+        })
+    }
+
+    /// Active joint angles θ1..θ3 (absolute), radians.
+    #[getter]
+    fn theta<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, self.q.theta.as_slice())
+    }
+
+    /// Passive link angles φ1..φ3 (absolute), radians.
+    #[getter]
+    fn phi<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, self.q.phi.as_slice())
+    }
+
+    /// Platform orientation α, radians.
+    #[getter]
+    fn alpha(&self) -> f64 {
+        self.q.alpha
+    }
+
+    /// The 7-vector q = (θ1, θ2, θ3, φ1, φ2, φ3, α).
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, self.q.q().as_slice())
+    }
+
+    /// The singularity function S (eq. 37); type-II singular at S = 0.
+    #[getter]
+    fn s(&self) -> f64 {
+        closure::singularity_s(&Trig::new(&self.q))
+    }
+
+    /// The working mode, the signs of sin(φi − θi), e.g. ``"+-+"``.
+    #[getter]
+    fn mode(&self) -> String {
+        WorkingMode::of(&self.q).to_string()
+    }
+
+    /// The pose ``(x_m, y_m, alpha_rad)`` of the platform centroid on ``manipulator``.
+    fn pose(&self, manipulator: &Bound<'_, PyManipulator>) -> (f64, f64, f64) {
+        let p = closure::pose_of(&manipulator.get().inner, &self.q);
+        (p.x_m, p.y_m, p.alpha_rad)
+    }
+
+    /// The loop-closure residual max|η(q)| on ``manipulator``, metres.
+    fn loop_residual(&self, manipulator: &Bound<'_, PyManipulator>) -> f64 {
+        closure::loop_residual(&manipulator.get().inner, &self.q)
+    }
+
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other
+            .cast::<PyConfiguration>()
+            .is_ok_and(|o| o.get().q == self.q)
+    }
+
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyType>, Bound<'py, PyTuple>)> {
+        let py = slf.py();
+        let q = slf.get().q;
+        let args = PyTuple::new(
+            py,
+            [
+                PyTuple::new(py, q.theta.iter())?.into_any(),
+                PyTuple::new(py, q.phi.iter())?.into_any(),
+                q.alpha.into_pyobject(py)?.into_any(),
+            ],
+        )?;
+        Ok((slf.get_type(), args))
+    }
+
+    fn __repr__(&self) -> String {
+        let q = &self.q;
+        format!(
+            "Configuration(theta=[{}, {}, {}], phi=[{}, {}, {}], alpha={}, mode='{}', s={:.6})",
+            q.theta[0],
+            q.theta[1],
+            q.theta[2],
+            q.phi[0],
+            q.phi[1],
+            q.phi[2],
+            q.alpha,
+            WorkingMode::of(q),
+            closure::singularity_s(&Trig::new(q))
+        )
+    }
+}
+
+/// A configuration argument: a ``Configuration`` or a 7-vector q.
+pub fn config_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Configuration> {
+    if let Ok(c) = obj.cast::<PyConfiguration>() {
+        return Ok(c.get().q);
+    }
+    Ok(Configuration::from_q(&vector::<7>(obj, what)?))
+}
+
+/// Largest loop-closure residual a configuration argument may have where the formulas need
+/// a solved configuration, metres.
+pub const CLOSED_TOL_M: f64 = 1e-9;
+
+/// A solved configuration argument: as [`config_arg`], with η(q) = 0 checked.
+pub fn solved_config_arg(
+    m: &Manipulator,
+    obj: &Bound<'_, PyAny>,
+    what: &str,
+) -> PyResult<Configuration> {
+    let q = config_arg(obj, what)?;
+    let r = closure::loop_residual(m, &q);
+    if !(r <= CLOSED_TOL_M) {
+        return Err(PyValueError::new_err(format!(
+            "{what}: the configuration does not close the loop (max|η| = {r:.3e} m > {CLOSED_TOL_M:.0e} m); take it from ik, fk_all or follow_branch"
+        )));
+    }
+    Ok(q)
+}
+
+fn mode_arg(mode: &str) -> PyResult<WorkingMode> {
+    mode.parse().map_err(errors::geometry)
+}
+
+/// Inverse kinematics of ``pose = (x_m, y_m, alpha_rad)`` in working mode ``mode``
+/// (``"+-+"``, ``"+,-,+"``), closed form.
+///
+/// Raises ``rrr3.UnreachableError`` (a ``ValueError``) naming the first leg out of reach.
+#[pyfunction]
+#[pyo3(signature = (manipulator, pose, mode = "+-+"))]
+pub fn ik(
+    manipulator: &Bound<'_, PyManipulator>,
+    pose: &Bound<'_, PyAny>,
+    mode: &str,
+) -> PyResult<PyConfiguration> {
+    let p = vector::<3>(pose, "pose")?;
+    let pose = Pose {
+        x_m: p[0],
+        y_m: p[1],
+        alpha_rad: p[2],
+    };
+    let q = rrr3_geometry::inverse_kinematics(&manipulator.get().inner, &pose, mode_arg(mode)?)
+        .map_err(errors::geometry)?;
+    Ok(PyConfiguration { q })
+}
+
+/// Forward kinematics: every real assembly mode for active angles ``theta``, sorted by α
+/// (from the degree-6 polynomial, each root polished by Newton).
+#[pyfunction]
+pub fn fk_all(
+    manipulator: &Bound<'_, PyManipulator>,
+    theta: &Bound<'_, PyAny>,
+) -> PyResult<Vec<PyConfiguration>> {
+    let theta = vector::<3>(theta, "theta")?;
+    let (sols, _) = rrr3_geometry::forward_kinematics_all(&manipulator.get().inner, &theta)
+        .map_err(errors::geometry)?;
+    Ok(sols
+        .into_iter()
+        .map(|s| PyConfiguration { q: s.config })
+        .collect())
+}
+
+/// Branch-following forward kinematics: from the solved configuration ``start``, the
+/// solution on the same branch at active angles ``theta`` (predictor Jφθ·Δθ, Newton
+/// corrector, step halving).
+///
+/// Raises ``SingularError`` near S = 0, ``BranchJumpError`` when the step would change the
+/// assembly or working mode, ``NotConvergedError`` when Newton fails.
+#[pyfunction]
+pub fn follow_branch(
+    manipulator: &Bound<'_, PyManipulator>,
+    start: &Bound<'_, PyAny>,
+    theta: &Bound<'_, PyAny>,
+) -> PyResult<PyConfiguration> {
+    let m = &manipulator.get().inner;
+    let prev = solved_config_arg(m, start, "start")?;
+    let theta = vector::<3>(theta, "theta")?;
+    let (q, _) = rrr3_geometry::follow_branch(m, &prev, &theta, &BranchOptions::default())
+        .map_err(errors::geometry)?;
+    Ok(PyConfiguration { q })
+}
+
+fn potential_arg(potential: &str) -> PyResult<PotentialScale> {
+    match potential {
+        "det" => Ok(PotentialScale::DetJEtaPhi),
+        "s" | "S" => Ok(PotentialScale::S),
+        other => Err(PyValueError::new_err(format!(
+            "potential: {other:?} is not \"det\" (P = |det Jηφ|) or \"s\" (P = |S|)"
+        ))),
+    }
+}
+
+fn kinematics(
+    manipulator: &Bound<'_, PyManipulator>,
+    q: &Bound<'_, PyAny>,
+) -> PyResult<(Manipulator, Kinematics)> {
+    let m = manipulator.get().inner.clone();
+    let q = solved_config_arg(&m, q, "q")?;
+    let kin = Kinematics::new(&m, &q).map_err(errors::velocity)?;
+    Ok((m, kin))
+}
+
+/// ``Jφθ = −Jηφ⁻¹·Jηθ`` (4×3, eq. 12): rates of (φ1, φ2, φ3, α) per active rate.
+#[pyfunction]
+pub fn j_phi_theta<'py>(
+    manipulator: &Bound<'py, PyManipulator>,
+    q: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let (_, kin) = kinematics(manipulator, q)?;
+    Ok(array2(q.py(), &kin.j_phi_theta))
+}
+
+/// ``Jqθ = [I; Jφθ]`` (7×3, eq. 13): q̇ = Jqθ·θ̇.
+#[pyfunction]
+pub fn j_q_theta<'py>(
+    manipulator: &Bound<'py, PyManipulator>,
+    q: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let (_, kin) = kinematics(manipulator, q)?;
+    Ok(array2(q.py(), &kin.j_q_theta()))
+}
+
+/// ``J1 = ∂r1/∂θ`` (2×3, eq. 29): the platform centroid's velocity per active rate.
+#[pyfunction]
+pub fn j1<'py>(
+    manipulator: &Bound<'py, PyManipulator>,
+    q: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let (m, kin) = kinematics(manipulator, q)?;
+    let rates = kin.rates(&m, &Vector3::zeros());
+    let (j1, _) = kin.point_task(&PointChain::centroid(&m), &rates);
+    Ok(array2(q.py(), &j1))
+}
+
+/// ``∂P/∂θ`` (3,), the gradient of the potential P (``"det"``: P = |det Jηφ|, the preset;
+/// ``"s"``: P = |S|, eq. 38 as printed) with respect to θ.
+#[pyfunction]
+#[pyo3(signature = (manipulator, q, potential = "det"))]
+pub fn dp_dtheta<'py>(
+    manipulator: &Bound<'py, PyManipulator>,
+    q: &Bound<'py, PyAny>,
+    potential: &str,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let scale = potential_arg(potential)?;
+    let (m, kin) = kinematics(manipulator, q)?;
+    Ok(array1(q.py(), kin.dp_dtheta(&m, scale).as_slice()))
+}
+
+/// ``∂S/∂θ`` (3,), the gradient of the singularity function with respect to θ.
+#[pyfunction]
+pub fn ds_dtheta<'py>(
+    manipulator: &Bound<'py, PyManipulator>,
+    q: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let (_, kin) = kinematics(manipulator, q)?;
+    Ok(array1(q.py(), kin.ds_dtheta().as_slice()))
+}
+
+/// ``det Jηφ`` (= −a·r1·r2·r3·S, eq. 36).
+#[pyfunction]
+pub fn det_j_eta_phi(
+    manipulator: &Bound<'_, PyManipulator>,
+    q: &Bound<'_, PyAny>,
+) -> PyResult<f64> {
+    let m = &manipulator.get().inner;
+    let q = config_arg(q, "q")?;
+    Ok(closure::j_eta_phi(m, &Trig::new(&q)).determinant())
+}
