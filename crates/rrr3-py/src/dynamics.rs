@@ -182,6 +182,38 @@ impl PyModel {
     fn __repr__(&self) -> String {
         format!("Model(platform_leg={})", self.platform_leg)
     }
+
+    /// For benches/python_overhead.py: the mean time, seconds, of the work of
+    /// `forward_dynamics` (Jacobians, reduced model, solve) done `n` times in Rust, without
+    /// the Python call; the difference to a call from Python is the binding's overhead.
+    fn _time_forward_dynamics(
+        &self,
+        q: &Bound<'_, PyAny>,
+        theta_dot: &Bound<'_, PyAny>,
+        tau: &Bound<'_, PyAny>,
+        n: usize,
+    ) -> PyResult<f64> {
+        let m = self.inner.manipulator();
+        let q = solved_config_arg(m, q, "q")?;
+        let theta_dot = vector::<3>(theta_dot, "theta_dot")?;
+        let tau = vector::<3>(tau, "tau")?;
+        let n = n.max(1);
+        let start = std::time::Instant::now();
+        for _ in 0..n {
+            let q = std::hint::black_box(q);
+            let closed =
+                rrr3_geometry::closure::loop_residual(m, &q) <= crate::geometry::CLOSED_TOL_M;
+            let kin = Kinematics::new(m, &q).map_err(errors::velocity)?;
+            let rates = kin.rates(m, &std::hint::black_box(theta_dot));
+            let acc = self
+                .inner
+                .reduced(&kin, &rates)
+                .forward(&std::hint::black_box(tau))
+                .map_err(errors::dynamics)?;
+            std::hint::black_box((acc, closed));
+        }
+        Ok(start.elapsed().as_secs_f64() / n as f64)
+    }
 }
 
 /// The reduced model at one state: Mθ (3×3) and Cθ·θ̇ (3,), with Mθ factored once.

@@ -1,0 +1,273 @@
+"""Type stubs of the extension module ``rrr3._rrr3`` (re-exported by ``rrr3``).
+
+Array arguments accept a float64 numpy array of any strides, a list or tuple of numbers, or
+anything ``numpy.asarray(x, dtype=float64)`` turns into the right shape; array results are
+fresh float64 C-contiguous numpy arrays. Angles are radians, lengths metres, SI units.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+ArrayLike = Union[npt.ArrayLike, Sequence[float]]
+#: A configuration argument: a solved ``Configuration`` or the 7-vector q.
+QLike = Union["Configuration", ArrayLike]
+Float1 = npt.NDArray[np.float64]
+Float2 = npt.NDArray[np.float64]
+
+CSV_COLUMNS: List[str]
+"""The columns of ``timeseries.csv`` (and of ``RunResult``), in order."""
+
+__version__: str
+
+class Manipulator:
+    """The mechanism: base pivots, platform, link lengths, masses and inertias."""
+
+    @staticmethod
+    def paper() -> Manipulator:
+        """The manipulator of the paper's section 5 (equilateral base of side 0.54 m,
+        a = 0.135 m, l = 0.25 m, r = 1/6 m, the paper's masses and inertias)."""
+    @staticmethod
+    def from_toml(text: str) -> Manipulator:
+        """A manipulator from TOML text: a whole scenario file (its ``[manipulator]`` table)
+        or the keys of that table alone. Omitted keys take the paper's values; unknown keys
+        and bad values raise ``ScenarioError`` naming the key."""
+    @property
+    def base_m(self) -> Float2:
+        """Base pivots b1, b2, b3 (3×2), metres."""
+    @property
+    def platform_side_m(self) -> float:
+        """Platform side a, metres."""
+    @property
+    def active_length_m(self) -> Float1:
+        """Active link lengths l1..l3, metres."""
+    @property
+    def passive_length_m(self) -> Float1:
+        """Passive link lengths r1..r3, metres."""
+    @property
+    def active_mass_kg(self) -> Float1:
+        """Active link masses, kg (uniform rods: mass centre at l/2)."""
+    @property
+    def active_inertia_kg_m2(self) -> Float1:
+        """Active link inertias about their mass centres, kg·m²."""
+    @property
+    def passive_mass_kg(self) -> Float1:
+        """Passive link masses, kg (uniform rods: mass centre at r/2)."""
+    @property
+    def passive_inertia_kg_m2(self) -> Float1:
+        """Passive link inertias about their mass centres, kg·m²."""
+    @property
+    def platform_mass_kg(self) -> float:
+        """Platform mass, kg (mass centre at the centroid)."""
+    @property
+    def platform_inertia_kg_m2(self) -> float:
+        """Platform inertia about its centroid, kg·m²."""
+    @property
+    def vertices_local_m(self) -> Float2:
+        """Platform vertices p1, p2, p3 in the platform frame (3×2; p1 at the origin, p1→p2
+        along x), metres."""
+    @property
+    def centroid_local_m(self) -> Float1:
+        """The platform centroid in the platform frame, metres."""
+
+class Configuration:
+    """A configuration q = (θ1, θ2, θ3, φ1, φ2, φ3, α): absolute angles, radians."""
+
+    def __init__(self, theta: ArrayLike, phi: ArrayLike, alpha: float) -> None: ...
+    @staticmethod
+    def from_q(q: ArrayLike) -> Configuration:
+        """From the 7-vector q = (θ1, θ2, θ3, φ1, φ2, φ3, α)."""
+    @property
+    def theta(self) -> Float1:
+        """Active joint angles θ1..θ3 (absolute), radians."""
+    @property
+    def phi(self) -> Float1:
+        """Passive link angles φ1..φ3 (absolute), radians."""
+    @property
+    def alpha(self) -> float:
+        """Platform orientation α, radians."""
+    @property
+    def q(self) -> Float1:
+        """The 7-vector q."""
+    @property
+    def s(self) -> float:
+        """The singularity function S (eq. 37); type-II singular at S = 0."""
+    @property
+    def mode(self) -> str:
+        """The working mode, the signs of sin(φi − θi), e.g. ``"+-+"``."""
+    def pose(self, manipulator: Manipulator) -> Tuple[float, float, float]:
+        """The pose ``(x_m, y_m, alpha_rad)`` of the platform centroid."""
+    def loop_residual(self, manipulator: Manipulator) -> float:
+        """max|η(q)|, metres."""
+
+def ik(manipulator: Manipulator, pose: ArrayLike, mode: str = "+-+") -> Configuration:
+    """Inverse kinematics of ``pose = (x_m, y_m, alpha_rad)`` in working mode ``mode``
+    (closed form). Raises ``UnreachableError`` naming the first leg out of reach."""
+
+def fk_all(manipulator: Manipulator, theta: ArrayLike) -> List[Configuration]:
+    """Every real assembly mode for active angles ``theta``, sorted by α."""
+
+def follow_branch(manipulator: Manipulator, start: QLike, theta: ArrayLike) -> Configuration:
+    """Branch-following FK from the solved ``start`` to active angles ``theta``. Raises
+    ``SingularError``, ``BranchJumpError`` or ``NotConvergedError``."""
+
+def j_phi_theta(manipulator: Manipulator, q: QLike) -> Float2:
+    """Jφθ = −Jηφ⁻¹·Jηθ (4×3, eq. 12). Raises ``SingularError`` for |S| < 1e-10."""
+
+def j_q_theta(manipulator: Manipulator, q: QLike) -> Float2:
+    """Jqθ = [I; Jφθ] (7×3, eq. 13): q̇ = Jqθ·θ̇."""
+
+def j1(manipulator: Manipulator, q: QLike) -> Float2:
+    """J1 = ∂r1/∂θ (2×3, eq. 29): the platform centroid's velocity per active rate."""
+
+def dp_dtheta(manipulator: Manipulator, q: QLike, potential: str = "det") -> Float1:
+    """∂P/∂θ (3,) of the potential (``"det"``: P = |det Jηφ|; ``"s"``: P = |S|)."""
+
+def ds_dtheta(manipulator: Manipulator, q: QLike) -> Float1:
+    """∂S/∂θ (3,)."""
+
+def det_j_eta_phi(manipulator: Manipulator, q: QLike) -> float:
+    """det Jηφ (= −a·r1·r2·r3·S, eq. 36)."""
+
+class Reduced:
+    """The reduced model Mθ·θ̈ + Cθ·θ̇ = τ at one state (eq. 26); unpacks as
+    ``m_theta, c_theta_theta_dot``."""
+
+    @property
+    def m_theta(self) -> Float2:
+        """Mθ = Jqθᵀ·M·Jqθ (3×3), kg·m²."""
+    @property
+    def c_theta_theta_dot(self) -> Float1:
+        """Cθ·θ̇ (3,), N·m."""
+    @property
+    def s(self) -> float:
+        """S at the configuration."""
+    @property
+    def positive_definite(self) -> bool:
+        """Whether Mθ is numerically positive definite."""
+    def forward(self, tau: ArrayLike) -> Float1:
+        """θ̈ = Mθ⁻¹·(τ − Cθ·θ̇), rad/s²."""
+    def inverse(self, theta_ddot: ArrayLike) -> Float1:
+        """τ = Mθ·θ̈ + Cθ·θ̇, N·m."""
+    def __iter__(self) -> Iterator[Float2]: ...
+
+class Multipliers:
+    """The multiplier form's solution (eq. 21) at one state."""
+
+    @property
+    def q_ddot(self) -> Float1:
+        """q̈ (7,)."""
+    @property
+    def theta_ddot(self) -> Float1:
+        """θ̈ (3,)."""
+    @property
+    def lambda_n(self) -> Float1:
+        """λ = (λ12, λ34) (4,), newtons, in M·q̈ + C·q̇ = τ_q + Jηqᵀ·λ."""
+    @property
+    def joint_force_on_platform_n(self) -> Float2:
+        """Force on the platform at p1, p2, p3 (3×2, rows = vertices) from the leg attached
+        there, newtons, world frame."""
+    @property
+    def platform_leg(self) -> int:
+        """The leg (1-based) whose vertex force comes from the platform's Newton equation."""
+
+class Model:
+    """The dynamic model: seven rigid bodies on q = (θ, φ, α) closed by η(q) = 0; no
+    gravity. ``q`` arguments are a ``Configuration`` or a 7-vector (θ alone does not fix the
+    state: up to six assembly modes share it); solved ones are checked (max|η| ≤ 1e-9 m)."""
+
+    def __init__(self, manipulator: Manipulator, platform_leg: int = 1) -> None: ...
+    @staticmethod
+    def paper() -> Model: ...
+    @property
+    def manipulator(self) -> Manipulator: ...
+    @property
+    def platform_leg(self) -> int: ...
+    def mass_matrix(self, q: QLike) -> Float2:
+        """M(q) (7×7, eq. 17) in q's order."""
+    def coriolis(self, q: QLike, q_dot: ArrayLike) -> Float1:
+        """C(q, q̇)·q̇ (7,)."""
+    def reduced(self, q: QLike, theta_dot: ArrayLike) -> Reduced:
+        """Mθ and Cθ·θ̇ at (q, θ̇) (eq. 26)."""
+    def forward_dynamics(self, q: QLike, theta_dot: ArrayLike, tau: ArrayLike) -> Float1:
+        """θ̈ = Mθ⁻¹·(τ − Cθ·θ̇) (3,). Raises ``SingularError`` near S = 0."""
+    def inverse_dynamics(self, q: QLike, theta_dot: ArrayLike,
+                         theta_ddot: ArrayLike) -> Float1:
+        """τ = Mθ·θ̈ + Cθ·θ̇ (3,)."""
+    def multipliers(self, q: QLike, theta_dot: ArrayLike, tau: ArrayLike) -> Multipliers:
+        """The KKT solve of eq. 21: q̈, λ and the joint forces on the platform."""
+    def energy(self, q: QLike, theta_dot: ArrayLike) -> float:
+        """Kinetic energy ½·θ̇ᵀ·Mθ·θ̇, joules."""
+
+class RunResult:
+    """The result of ``Scenario.run()``: ``result[column]`` is a float64 array for every
+    column of ``timeseries.csv``; ``summary`` is the ``summary.json`` dict."""
+
+    def __getitem__(self, name: str) -> Float1: ...
+    def __contains__(self, name: str) -> bool: ...
+    def __len__(self) -> int: ...
+    def __iter__(self) -> Iterator[str]: ...
+    @property
+    def columns(self) -> List[str]: ...
+    def keys(self) -> List[str]: ...
+    @property
+    def summary(self) -> Dict[str, Any]:
+        """The ``summary.json`` dict (with the scenario that ran under ``"scenario"``)."""
+    @property
+    def status(self) -> str:
+        """``"completed"`` or ``"failed"``."""
+    @property
+    def stop_reason(self) -> str:
+        """``"completed"``, ``"singularity"``, ``"type_i_singularity"``,
+        ``"fk_not_converged"``, ``"branch_jump"``, ``"reference_out_of_reach"``,
+        ``"task_singular"``, ``"non_finite_state"`` or ``"step_size_too_small"``."""
+    @property
+    def stop_detail(self) -> str: ...
+    def to_dict(self) -> Dict[str, Float1]: ...
+    def to_numpy(self) -> Float2:
+        """All columns as one (rows × 27) array."""
+    def to_pandas(self) -> Any:
+        """A ``pandas.DataFrame`` of the columns (needs pandas)."""
+    def write(self, out_dir: Union[str, os.PathLike]) -> None:
+        """``timeseries.csv``, ``summary.json``, ``scenario.toml`` as ``rrr3 run`` writes them."""
+    def write_csv(self, path: Union[str, os.PathLike]) -> None: ...
+
+class Scenario:
+    """A scenario file's contents: mechanism, working mode, path, controller and gains,
+    integrator, control rate, duration."""
+
+    @staticmethod
+    def paper() -> Scenario:
+        """The paper's section-5 scenario."""
+    @staticmethod
+    def from_toml(text_or_path: Union[str, os.PathLike]) -> Scenario:
+        """From TOML text, or a file (a path object, or a string naming an existing file).
+        Raises ``ScenarioError`` naming a bad key."""
+    def set(self, key: str, value: Any) -> None:
+        """Set a dotted key (``"controller.k_nm"``) through the file's parser and checks;
+        ``None`` removes it. Raises ``ScenarioError`` (a ``ValueError``) naming the key;
+        the scenario is then unchanged."""
+    def get(self, key: str) -> Any:
+        """The value at a dotted key, or ``None``."""
+    def to_dict(self) -> Dict[str, Any]: ...
+    def to_toml(self) -> str: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def base_dir(self) -> os.PathLike: ...
+    def manipulator(self) -> Manipulator: ...
+    def validate(self) -> None:
+        """Raise now what ``run`` would raise before it starts."""
+    def run(self) -> RunResult:
+        """Run it (GIL released). A run that stops early is a result, not an exception."""
+    def copy(self) -> Scenario: ...
+
+def _sweep(scenario: Scenario, axes: Sequence[Tuple[str, Sequence[Any]]],
+           shard_index: int = 0, shard_count: int = 1,
+           threads: int = 0) -> List[Dict[str, Any]]: ...
+
+def _grid_len(axes: Sequence[Tuple[str, Sequence[Any]]]) -> int: ...
