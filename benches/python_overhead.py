@@ -70,29 +70,36 @@ def forward_dynamics_overhead(n: int, repeat: int) -> None:
 
 def run_vs_cli(cli: Path, repeat: int) -> None:
     sc = rrr3.Scenario.paper()
-    sc.run()  # warm-up
-    py_wall, py_int = [], []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        r = sc.run()
-        py_wall.append(time.perf_counter() - t0)
-        py_int.append(r.summary["wall_time_s"])
-    cli_int, cli_wall = [], []
+    py_wall, py_int, cli_int, cli_wall = [], [], [], []
     with tempfile.TemporaryDirectory() as d:
-        for _ in range(repeat + 1):
+
+        def cli_run() -> None:
             t0 = time.perf_counter()
             subprocess.run([str(cli), "run", "--out", d, "--no-plots", "--quiet"], check=True,
                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
             cli_wall.append(time.perf_counter() - t0)
             cli_int.append(json.loads((Path(d) / "summary.json").read_text())["wall_time_s"])
-    cli_int, cli_wall = cli_int[1:], cli_wall[1:]
+
+        def py_run() -> None:
+            t0 = time.perf_counter()
+            r = sc.run()
+            py_wall.append(time.perf_counter() - t0)
+            py_int.append(r.summary["wall_time_s"])
+
+        py_run(), cli_run()  # warm-up (page cache, CPU frequency)
+        del py_wall[:], py_int[:], cli_int[:], cli_wall[:]
+        for _ in range(repeat):  # interleaved, so that both see the same machine load
+            py_run()
+            cli_run()
     med = statistics.median
-    print(f"The paper run (25 001 RK4 steps), median of {repeat}:")
+    ratios = sorted(p / c for p, c in zip(py_wall, cli_int))
+    print(f"The paper run (25 001 RK4 steps), median of {repeat} interleaved pairs:")
     print(f"  Scenario.run() from Python, whole call:     {med(py_wall) * 1e3:7.1f} ms")
     print(f"  its integration time (summary wall_time_s): {med(py_int) * 1e3:7.1f} ms")
     print(f"  CLI integration time ({cli.name}):            {med(cli_int) * 1e3:7.1f} ms")
     print(f"  CLI process, whole (incl. writing files):   {med(cli_wall) * 1e3:7.1f} ms")
-    print(f"  Python call / CLI integration:              {med(py_wall) / med(cli_int):7.3f}")
+    print(f"  Python call / CLI integration, per pair:    median {med(ratios):.3f} "
+          f"(range {ratios[0]:.3f} .. {ratios[-1]:.3f})")
 
 
 def main() -> None:
@@ -100,7 +107,7 @@ def main() -> None:
     ap.add_argument("--cli", default=str(ROOT / "target" / "release" / "rrr3"),
                     help="the rrr3 binary to compare with (cargo build --release)")
     ap.add_argument("--calls", type=int, default=200_000)
-    ap.add_argument("--repeat", type=int, default=7)
+    ap.add_argument("--repeat", type=int, default=11)
     args = ap.parse_args()
     forward_dynamics_overhead(args.calls, args.repeat)
     cli = Path(args.cli)
