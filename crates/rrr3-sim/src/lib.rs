@@ -5,7 +5,10 @@
 //! stage, with the controller either continuous (inside every stage) or sampled with a
 //! zero-order hold ([`Simulation`]). Why a run stopped is a [`StopReason`]; a failed run keeps
 //! every record up to the failure. Scenarios are TOML files ([`Scenario`]), and runs are
-//! written as `timeseries.csv` and `summary.json` ([`write_csv`], [`write_summary`]).
+//! written as `timeseries.csv` and `summary.json` ([`write_csv`], [`write_summary`]). A
+//! scenario key can be set from outside the file through the same parser
+//! ([`Scenario::set`]), and a scenario run over the grid of values of any keys, split into
+//! deterministic shards for many machines ([`run_grid`], [`Shard`]).
 //!
 //! It knows nothing about plotting or command lines.
 //!
