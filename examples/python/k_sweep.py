@@ -3,7 +3,9 @@
     python examples/python/k_sweep.py [--out k_sweep.png]
 
 Each k is one full 2.5 s run; ``rrr3.sweep`` runs them on all cores in Rust. The smallest
-|S| of each run is plotted, marked by whether it completed or stopped at a singularity.
+|S| of each run is plotted, marked by how it ended: completed, stopped at a type-II
+singularity (k too small), or stopped where a leg aligned (type I: k too large, the undamped
+null-space motion turns the platform too far).
 """
 
 import argparse
@@ -39,8 +41,18 @@ def main() -> None:
 
     fig, (ax_s, ax_t) = plt.subplots(2, 1, sharex=True, figsize=(7, 5), dpi=120)
     ax_s.plot(ks, s_min, color="0.6", lw=0.8)
-    ax_s.plot(ks[ok], s_min[ok], "o", color="tab:green", label="completed")
-    ax_s.plot(ks[~ok], s_min[~ok], "x", color="tab:red", label="stopped (singularity)")
+    reason = np.array([r["stop_reason"] for r in rows])
+    for tag, marker, colour, label in [
+        ("completed", "o", "tab:green", "completed"),
+        ("singularity", "x", "tab:red", "stopped: type-II singularity"),
+        ("type_i_singularity", "^", "tab:orange", "stopped: a leg aligned (type I)"),
+    ]:
+        sel = reason == tag
+        if sel.any():
+            ax_s.plot(ks[sel], s_min[sel], marker, color=colour, label=label)
+    other = ~np.isin(reason, ["completed", "singularity", "type_i_singularity"])
+    if other.any():
+        ax_s.plot(ks[other], s_min[other], "s", color="tab:gray", label="stopped: other")
     ax_s.axvline(115.0, color="k", ls=":", lw=0.8, label="the paper's k = 115")
     ax_s.set_ylabel("min |S| over the run")
     ax_s.legend(fontsize=8)
