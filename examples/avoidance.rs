@@ -501,7 +501,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let groups: Vec<ColumnGroup> = CTLS
         .iter()
         .map(|c| ColumnGroup {
-            name: c.name.replace(" + damping 5/s", "+c5"),
+            name: match c.name {
+                "paper + damping 5/s" => "paper, damping 5/s".into(),
+                "fixed-orientation" => "fixed α".into(),
+                "no-avoidance" => "none".into(),
+                other => other.into(),
+            },
             columns: if c.kind.uses_k() {
                 KS.iter().map(|k| format!("{k}")).collect()
             } else {

@@ -6,18 +6,24 @@
 //! with the controller either continuous (inside every stage) or sampled with a zero-order hold
 //! ([`ControlTiming`]); settings are [`RunSettings`]. A run gives a [`RunResult`]: its
 //! [`Record`]s and a [`StopReason`]. Scenarios are TOML files ([`Scenario`], the commented
-//! template [`PAPER_TEMPLATE`]), runs are written as `timeseries.csv` and `summary.json`
-//! ([`write_csv`], [`write_summary`], columns [`CSV_COLUMNS`]), and [`sweep()`] runs a scenario
-//! over a range of one parameter ([`SweepParam`]). Errors are [`SimError`]. The integrator and the
-//! stop conditions: `docs/model.md` §9.
+//! template [`PAPER_TEMPLATE`]); a scenario key can be set from outside the file through the
+//! same parser ([`Scenario::set`]). Runs are written as `timeseries.csv` and `summary.json`
+//! ([`write_csv`], [`write_summary`], [`summary_json`], columns [`CSV_COLUMNS`]). [`sweep()`]
+//! runs a scenario over a range of one parameter ([`SweepParam`]), and [`run_grid`] over the
+//! grid of values of any keys, split into deterministic shards for many machines ([`Shard`]).
+//! Errors are [`SimError`]. The integrator and the stop conditions: `docs/model.md` §9.
 
 mod error;
+mod grid;
 mod output;
+mod overrides;
 mod runner;
 mod scenario;
 mod sweep;
 
 pub use error::SimError;
+pub use grid::{Grid, GridAxis, GridRow, MAX_GRID_POINTS, Shard, run_grid};
+pub use output::summary_json;
 pub use output::{CSV_COLUMNS, Summary, record_row, write_csv, write_summary};
 pub use runner::{
     ControlTiming, DEFAULT_S_STOP, Integrator, Record, RunResult, RunSettings, Simulation, State,
