@@ -899,13 +899,12 @@ fn brute_force_fk(m: &Manipulator, theta: &Vector3<f64>) -> Vec<Vector4<f64>> {
     }
     let mut roots: Vec<Vector4<f64>> = Vec::new();
     for s in starts {
-        if let Some(r) = brute_newton(m, theta, s) {
-            if !roots
+        if let Some(r) = brute_newton(m, theta, s)
+            && !roots
                 .iter()
                 .any(|x| max_angle_diff(x, &r) <= BRUTE_DEDUPE_RAD)
-            {
-                roots.push(r);
-            }
+        {
+            roots.push(r);
         }
     }
     roots
@@ -1274,11 +1273,11 @@ fn near_singular_configuration_is_refused() {
         let alpha = -1.2 + 0.001 * k as f64;
         match s_at(alpha) {
             Some((_, s)) => {
-                if let Some((pa, ps)) = prev {
-                    if ps.signum() != s.signum() {
-                        bracket = Some((pa, alpha));
-                        break;
-                    }
+                if let Some((pa, ps)) = prev
+                    && ps.signum() != s.signum()
+                {
+                    bracket = Some((pa, alpha));
+                    break;
                 }
                 prev = Some((alpha, s));
             }

@@ -18,6 +18,11 @@ mod grid;
 mod output;
 mod overrides;
 mod runner;
+#[allow(
+    clippy::collapsible_if,
+    reason = "clippy 1.95 asks to fold one nested `if let` of `Scenario::validate` into a let-chain; \
+              scenario.rs is being reshaped elsewhere (issue 8, item 5): drop this with that"
+)]
 mod scenario;
 mod sweep;
 
