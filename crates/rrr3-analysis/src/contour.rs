@@ -22,7 +22,11 @@ pub fn contours(grid: &Grid, level: f64) -> Vec<Polyline> {
     let point_on = |e: usize| -> (f64, f64) {
         let node = e / 2;
         let (i, j) = (node % nx, node / nx);
-        let (i2, j2) = if e.is_multiple_of(2) { (i + 1, j) } else { (i, j + 1) };
+        let (i2, j2) = if e.is_multiple_of(2) {
+            (i + 1, j)
+        } else {
+            (i, j + 1)
+        };
         let (a, b) = (
             grid.get(i, j).unwrap_or(level),
             grid.get(i2, j2).unwrap_or(level),
