@@ -617,7 +617,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             alpha0_rad: 0.0,
             duration_s: sc.run.duration_s,
         };
-        write_corridor_figure(&fig_dir, "corridor_paper", &ctx, &g, Some(&run), Formats::PNG)?;
+        write_corridor_figure(
+            &fig_dir,
+            "corridor_paper",
+            &ctx,
+            &g,
+            Some(&run),
+            Formats::PNG,
+        )?;
     }
 
     let doc = std::fs::read_to_string(&doc_path).unwrap_or_default();

@@ -1,10 +1,15 @@
 //! The `rrr3` command: `ik`, `fk`, `run`, `init`, `atlas`, `animate`.
 
+// First: its `println!`/`eprintln!` shadow the standard ones in every module below.
+#[macro_use]
+mod out;
 mod corridor;
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use anyhow::{Context, Result, anyhow, bail};
@@ -20,8 +25,8 @@ use rrr3_plot::{
     write_animation, write_atlas_modes, write_atlas_path, write_atlas_xy, write_run_figures,
 };
 use rrr3_sim::{
-    ControllerKind, IntegratorKind, PAPER_TEMPLATE, PotentialKind, Scenario, Simulation, Summary,
-    write_csv, write_summary,
+    ControllerKind, CsvWriter, IntegratorKind, KeepRecords, PAPER_TEMPLATE, PotentialKind,
+    RunOptions, RunResult, Scenario, Simulation, StopReason, Summary, write_summary,
 };
 use serde_json::json;
 
@@ -151,7 +156,7 @@ fn parse_values(text: &str) -> Result<Vec<f64>> {
     }
 }
 
-fn cmd_sweep(a: &SweepArgs) -> Result<()> {
+fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
     let param = rrr3_sim::SweepParam::parse(&a.param).ok_or_else(|| {
         anyhow!(
             "--param: unknown parameter {:?} (k_nm, kp, null_damping_per_s, control_rate_hz, platform_mass_scale, link_mass_scale)",
@@ -170,7 +175,9 @@ fn cmd_sweep(a: &SweepArgs) -> Result<()> {
         values.len(),
         sc.name
     );
-    let pts = rrr3_sim::sweep(&sc, &base, param, &values)?;
+    let stop = interrupt_flag()?;
+    let pts = rrr3_sim::sweep_with(&sc, &base, param, &values, Some(&stop))?;
+    let interrupted = stop.load(Ordering::Relaxed);
     println!(
         "{:>12} {:>20} {:>8} {:>10} {:>9} {:>9} {:>10} {:>10}",
         param.key().rsplit('.').next().unwrap_or(""),
@@ -201,12 +208,46 @@ fn cmd_sweep(a: &SweepArgs) -> Result<()> {
         .filter(|p| p.summary.status == "completed")
         .count();
     eprintln!("rrr3: {ok} of {} runs completed", pts.len());
+    if interrupted {
+        eprintln!(
+            "rrr3: interrupted: {} of {} values finished; the table holds those",
+            pts.len(),
+            values.len()
+        );
+    }
     if let Some(path) = &a.json {
-        let v = json!({ "param": param.key(), "points": pts });
+        let v = json!({ "param": param.key(), "interrupted": interrupted, "points": pts });
         std::fs::write(path, serde_json::to_string_pretty(&v)? + "\n")
             .with_context(|| format!("writing {}", path.display()))?;
     }
-    Ok(())
+    Ok(if interrupted {
+        ExitCode::from(EXIT_INTERRUPTED)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+/// Exit status of a command ended by Ctrl-C or SIGTERM (128 + SIGINT, as shells report it).
+const EXIT_INTERRUPTED: u8 = 130;
+
+/// Records the figures of a run keep at most: a decimated copy, whatever the run's length
+/// (the CSV has every record).
+const FIGURE_RECORDS: usize = 20_000;
+
+/// The Ctrl-C / SIGTERM handlers of a long command (`run`, `sweep`): the first signal sets
+/// the flag, and the run stops at its next step, writes its files and says `interrupted`; a
+/// second one ends the process at once (status 130 for SIGINT, 143 for SIGTERM).
+fn interrupt_flag() -> Result<Arc<AtomicBool>> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let flag = Arc::new(AtomicBool::new(false));
+    for (sig, code) in [(SIGINT, 130), (SIGTERM, 143)] {
+        // In this order: the shutdown sees the flag as the earlier signal left it.
+        signal_hook::flag::register_conditional_shutdown(sig, code, Arc::clone(&flag))
+            .context("installing the signal handler")?;
+        signal_hook::flag::register(sig, Arc::clone(&flag))
+            .context("installing the signal handler")?;
+    }
+    Ok(flag)
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -254,6 +295,10 @@ struct RunArgs {
     /// RK4 step, seconds.
     #[arg(long, allow_hyphen_values = true)]
     dt: Option<f64>,
+    /// Output grid of both integrators, seconds (default 0.001: one CSV row per ms); the
+    /// summary's extrema are over every step all the same.
+    #[arg(long, allow_hyphen_values = true, value_name = "SECONDS")]
+    output_interval: Option<f64>,
     /// Integrator.
     #[arg(long, value_enum)]
     integrator: Option<CliIntegrator>,
@@ -594,6 +639,11 @@ fn apply_overrides(sc: &mut Scenario, a: &RunArgs) -> Result<()> {
     if let Some(dt) = a.dt {
         sc.integrator.dt_s = dt;
     }
+    if let Some(o) = a.output_interval {
+        sc.integrator.output_interval_s = o;
+        // The flag is the output grid: it replaces an old file's `run.record_every`.
+        sc.run.record_every = None;
+    }
     if let Some(i) = a.integrator {
         sc.integrator.kind = match i {
             CliIntegrator::Rk4 => IntegratorKind::Rk4,
@@ -635,6 +685,13 @@ fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
         sc.run.duration_s,
         a.out.display()
     );
+    let stop = interrupt_flag()?;
+    // The figures draw a bounded, decimated copy; the CSV gets every record as the run goes.
+    let keep = if a.no_plots {
+        KeepRecords::None
+    } else {
+        KeepRecords::AtMost(FIGURE_RECORDS)
+    };
     let clock = Instant::now();
     let mut last = 0.0;
     let total = sc.run.duration_s;
@@ -646,11 +703,10 @@ fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
             let _ = std::io::stderr().flush();
         }
     };
-    let run = sim.run_with_progress(&mut progress);
+    let (run, summary) = run_to_files(&a.out, &sc, &sim, keep, &stop, Some(&mut progress))?;
     if last > 0.0 {
         eprintln!();
     }
-    let summary = write_run_files(&a.out, &sc, &run)?;
     if !a.quiet {
         print_summary(&summary);
     }
@@ -658,25 +714,34 @@ fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
         "rrr3: wrote {}, {} and scenario.toml ({} records)",
         a.out.join("timeseries.csv").display(),
         a.out.join("summary.json").display(),
-        run.records.len()
+        summary.records
     );
-    let baseline = if a.compare_baseline {
+    let interrupted = |r: &RunResult| matches!(r.stop, StopReason::Interrupted { .. });
+    let mut was_interrupted = interrupted(&run);
+    let baseline = if a.compare_baseline && !was_interrupted {
         let mut bsc = sc.clone();
         bsc.controller.kind = ControllerKind::NoAvoidance;
         let bsim = bsc.build(&base)?;
-        let brun = bsim.run();
         let dir = a.out.join("baseline");
         std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-        let bs = write_run_files(&dir, &bsc, &brun)?;
+        let (brun, bs) = run_to_files(&dir, &bsc, &bsim, keep, &stop, None)?;
         eprintln!(
             "rrr3: baseline (no-avoidance): {}; written to {}",
             bs.stop_detail,
             dir.display()
         );
+        was_interrupted |= interrupted(&brun);
         Some(RunData::from_run(&brun))
     } else {
         None
     };
+    if was_interrupted {
+        eprintln!(
+            "rrr3: interrupted at t = {:.4} s; the files hold the run up to there (figures not drawn)",
+            summary.t_end_s
+        );
+        return Ok(ExitCode::from(EXIT_INTERRUPTED));
+    }
     if !a.no_plots {
         let clock = Instant::now();
         let data = RunData {
@@ -705,14 +770,47 @@ fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
     })
 }
 
-/// Writes timeseries.csv, summary.json and scenario.toml of a run into `dir`.
-fn write_run_files(dir: &Path, sc: &Scenario, run: &rrr3_sim::RunResult) -> Result<Summary> {
-    let summary = Summary::of(run);
-    write_csv(&dir.join("timeseries.csv"), &run.records)?;
-    write_summary(&dir.join("summary.json"), &summary, sc)?;
+/// Runs `sim` into `dir`: scenario.toml first, then the records streamed to timeseries.csv
+/// as the run goes, then summary.json. The result keeps `keep` of the records.
+fn run_to_files(
+    dir: &Path,
+    sc: &Scenario,
+    sim: &Simulation,
+    keep: KeepRecords,
+    interrupt: &AtomicBool,
+    progress: Option<&mut dyn FnMut(f64)>,
+) -> Result<(RunResult, Summary)> {
     std::fs::write(dir.join("scenario.toml"), sc.to_toml()?)
         .with_context(|| format!("writing {}", dir.join("scenario.toml").display()))?;
-    Ok(summary)
+    let mut csv = CsvWriter::create(&dir.join("timeseries.csv"))?;
+    // Shortens the closure's lifetime to this call's (`&mut dyn` is invariant in it).
+    let progress: Option<&mut dyn FnMut(f64)> = match progress {
+        Some(p) => Some(p),
+        None => None,
+    };
+    let run = sim.run_with(RunOptions {
+        keep,
+        sink: Some(&mut csv),
+        progress,
+        interrupt: Some(interrupt),
+    })?;
+    csv.finish()?;
+    let summary = Summary::of(&run);
+    write_summary(&dir.join("summary.json"), &summary, sc)?;
+    Ok((run, summary))
+}
+
+/// A run for a figure (`atlas`, `animate`): a bounded, decimated copy of its records.
+fn run_for_figure(sim: &Simulation) -> RunData {
+    let opts = RunOptions {
+        keep: KeepRecords::AtMost(FIGURE_RECORDS),
+        ..RunOptions::keep_all()
+    };
+    match sim.run_with(opts) {
+        Ok(run) => RunData::from_run(&run),
+        // Only a sink can fail, and there is none.
+        Err(e) => unreachable!("a run without a sink failed: {e}"),
+    }
 }
 
 /// How the figures' subtitles name the control law.
@@ -878,7 +976,7 @@ fn cmd_atlas(a: &AtlasArgs) -> Result<()> {
             Some(RunData::read_dir(dir)?)
         } else {
             let sim = sc.build(&base)?;
-            Some(RunData::from_run(&sim.run()))
+            Some(run_for_figure(&sim))
         };
         written.push(write_atlas_path(
             &a.out,
@@ -920,7 +1018,7 @@ fn cmd_animate(a: &AnimateArgs) -> Result<()> {
         None => {
             let (sc, base) = load_scenario(a.config.as_deref())?;
             let sim = sc.build(&base)?;
-            let run = RunData::from_run(&sim.run());
+            let run = run_for_figure(&sim);
             (sc, base, run)
         }
     };
@@ -1026,10 +1124,15 @@ fn main() -> ExitCode {
         Command::Run(a) => cmd_run(a),
         Command::Atlas(a) => cmd_atlas(a).map(|()| ExitCode::SUCCESS),
         Command::Animate(a) => cmd_animate(a).map(|()| ExitCode::SUCCESS),
-        Command::Sweep(a) => cmd_sweep(a).map(|()| ExitCode::SUCCESS),
+        Command::Sweep(a) => cmd_sweep(a),
         Command::Corridor(a) => corridor::cmd_corridor(a),
         Command::Init { file, force } => cmd_init(file, *force).map(|()| ExitCode::SUCCESS),
     };
+    let res = res.and_then(|code| match out::stdout_error() {
+        // A closed pipe is a quiet end; another failed write to stdout is an error.
+        Some(e) => Err(anyhow::Error::new(e).context("writing to stdout")),
+        None => Ok(code),
+    });
     match res {
         Ok(code) => code,
         Err(e) => {

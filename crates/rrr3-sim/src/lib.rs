@@ -27,14 +27,14 @@ mod scenario;
 mod sweep;
 
 pub use error::SimError;
-pub use output::{CSV_COLUMNS, Summary, record_row, write_csv, write_summary};
+pub use output::{CSV_COLUMNS, CsvWriter, RunStats, Summary, record_row, write_csv, write_summary};
 pub use runner::{
-    ControlTiming, DEFAULT_S_STOP, Integrator, Record, RunResult, RunSettings, Simulation, State,
-    StopReason,
+    ControlTiming, DEFAULT_OUTPUT_INTERVAL_S, DEFAULT_S_STOP, Integrator, KeepRecords, Record,
+    RecordSink, RunOptions, RunResult, RunSettings, Simulation, State, StopReason,
 };
 pub use scenario::{
     BARRIER_NULL_DAMPING_PER_S, ControllerConfig, ControllerKind, CorridorConfig, IntegratorConfig,
     IntegratorKind, ManipulatorConfig, PAPER_TEMPLATE, PathConfig, PathKind, PlantConfig,
     PotentialKind, RunConfig, ScalingKind, Scenario, StartConfig,
 };
-pub use sweep::{SweepParam, SweepPoint, sweep};
+pub use sweep::{SweepParam, SweepPoint, sweep, sweep_with};

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use crate::{Record, RunResult, SimError, StopReason};
+use crate::{Record, RecordSink, RunResult, SimError, StopReason};
 
 /// The CSV header, in order.
 pub const CSV_COLUMNS: [&str; 27] = [
@@ -72,47 +72,114 @@ pub fn record_row(r: &Record) -> [f64; 27] {
     ]
 }
 
-/// Writes the records as CSV. Every value written is finite: records are only made from
-/// finite states (and a non-finite value, which would be a bug, is written as 0 rather than
-/// as text a CSV reader cannot parse).
+/// Writes `timeseries.csv` one record at a time (a [`RecordSink`]), so that a run of any
+/// length streams to disk in bounded memory. Every value written is finite: records are only
+/// made from finite states (and a non-finite value, which would be a bug, is written as 0
+/// rather than as text a CSV reader cannot parse). Values are written in their shortest
+/// round-trip form (ryu): every value reads back bit-exact.
+pub struct CsvWriter<W: Write> {
+    w: W,
+    name: String,
+    line: String,
+    buf: ryu::Buffer,
+}
+
+impl CsvWriter<std::io::BufWriter<std::fs::File>> {
+    /// Creates (truncates) the file and writes the header.
+    ///
+    /// # Errors
+    /// [`SimError::Io`].
+    pub fn create(path: &Path) -> Result<Self, SimError> {
+        let name = path.display().to_string();
+        let f = std::fs::File::create(path).map_err(|source| SimError::Io {
+            path: name.clone(),
+            source,
+        })?;
+        Self::new(std::io::BufWriter::new(f), name)
+    }
+}
+
+impl<W: Write> CsvWriter<W> {
+    /// Writes the header to `w`; `name` names the destination in errors.
+    ///
+    /// # Errors
+    /// [`SimError::Io`].
+    pub fn new(mut w: W, name: impl Into<String>) -> Result<Self, SimError> {
+        let name = name.into();
+        writeln!(w, "{}", CSV_COLUMNS.join(",")).map_err(|source| SimError::Io {
+            path: name.clone(),
+            source,
+        })?;
+        Ok(Self {
+            w,
+            name,
+            line: String::with_capacity(27 * 24),
+            buf: ryu::Buffer::new(),
+        })
+    }
+
+    fn io(&self, source: std::io::Error) -> SimError {
+        SimError::Io {
+            path: self.name.clone(),
+            source,
+        }
+    }
+
+    /// Writes one row.
+    ///
+    /// # Errors
+    /// [`SimError::Io`].
+    pub fn write(&mut self, r: &Record) -> Result<(), SimError> {
+        self.line.clear();
+        for (i, v) in record_row(r).iter().enumerate() {
+            if i > 0 {
+                self.line.push(',');
+            }
+            self.line
+                .push_str(self.buf.format_finite(if v.is_finite() { *v } else { 0.0 }));
+        }
+        self.line.push('\n');
+        let res = self.w.write_all(self.line.as_bytes());
+        res.map_err(|e| self.io(e))
+    }
+
+    /// Flushes and returns the writer.
+    ///
+    /// # Errors
+    /// [`SimError::Io`].
+    pub fn finish(mut self) -> Result<W, SimError> {
+        match self.w.flush() {
+            Ok(()) => Ok(self.w),
+            Err(e) => Err(self.io(e)),
+        }
+    }
+}
+
+impl<W: Write> RecordSink for CsvWriter<W> {
+    fn record(&mut self, record: &Record) -> Result<(), SimError> {
+        self.write(record)
+    }
+}
+
+/// Writes the records as CSV ([`CsvWriter`] over a whole slice).
 ///
 /// # Errors
 /// [`SimError::Io`].
 pub fn write_csv(path: &Path, records: &[Record]) -> Result<(), SimError> {
-    let io = |source| SimError::Io {
-        path: path.display().to_string(),
-        source,
-    };
-    let f = std::fs::File::create(path).map_err(io)?;
-    let mut w = std::io::BufWriter::new(f);
-    writeln!(w, "{}", CSV_COLUMNS.join(",")).map_err(io)?;
-    // Shortest round-trip representation (ryu): every value reads back bit-exact.
-    let mut buf = ryu::Buffer::new();
-    let mut line = String::with_capacity(27 * 24);
+    let mut w = CsvWriter::create(path)?;
     for r in records {
-        line.clear();
-        for (i, v) in record_row(r).iter().enumerate() {
-            if i > 0 {
-                line.push(',');
-            }
-            line.push_str(buf.format_finite(if v.is_finite() { *v } else { 0.0 }));
-        }
-        line.push('\n');
-        w.write_all(line.as_bytes()).map_err(io)?;
+        w.write(r)?;
     }
-    w.flush().map_err(io)
+    w.finish().map(drop)
 }
 
-/// Aggregates of a run (the body of `summary.json`, less the scenario).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Summary {
-    /// `"completed"` or `"failed"`.
-    pub status: &'static str,
-    /// Tag of the stop reason.
-    pub stop_reason: &'static str,
-    /// One-line description of the stop reason.
-    pub stop_detail: String,
-    /// Time of the last record, seconds.
+/// Aggregates of a run, accumulated one instant at a time: the runner adds every step, not
+/// only the written records, so the extrema do not depend on the output grid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunStats {
+    /// Instants added.
+    pub samples: usize,
+    /// Time of the last instant, seconds.
     pub t_end_s: f64,
     /// Smallest α, radians.
     pub alpha_min_rad: f64,
@@ -132,11 +199,107 @@ pub struct Summary {
     pub tau_s_max_abs_nm: [f64; 3],
     /// Largest `|η|∞`, metres.
     pub loop_residual_max: f64,
-    /// Largest `|ΔT − ∫τ·θ̇ dt|`, joules.
+    /// Kinetic energy at the first instant, joules.
+    pub kinetic_energy_start_j: f64,
+    /// Largest `|T − T(0) − W|`, joules.
+    pub energy_residual_j: f64,
+}
+
+impl Default for RunStats {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl RunStats {
+    /// Nothing added yet (the extrema start at ±∞; [`Summary`] writes them as 0 while
+    /// `samples` is 0).
+    pub fn new() -> Self {
+        Self {
+            samples: 0,
+            t_end_s: 0.0,
+            alpha_min_rad: f64::INFINITY,
+            alpha_max_rad: f64::NEG_INFINITY,
+            s_min_abs: f64::INFINITY,
+            t_s_min_abs_s: 0.0,
+            e_max_m: 0.0,
+            tau_min_nm: [f64::INFINITY; 3],
+            tau_max_nm: [f64::NEG_INFINITY; 3],
+            tau_s_max_abs_nm: [0.0; 3],
+            loop_residual_max: 0.0,
+            kinetic_energy_start_j: 0.0,
+            energy_residual_j: 0.0,
+        }
+    }
+
+    /// The aggregates of a slice of records.
+    pub fn of_records(records: &[Record]) -> Self {
+        let mut s = Self::new();
+        records.iter().for_each(|r| s.add(r));
+        s
+    }
+
+    /// Adds one instant.
+    #[inline]
+    pub fn add(&mut self, r: &Record) {
+        if self.samples == 0 {
+            self.kinetic_energy_start_j = r.kinetic_energy_j;
+        }
+        self.samples += 1;
+        self.t_end_s = r.t_s;
+        self.alpha_min_rad = self.alpha_min_rad.min(r.config.alpha);
+        self.alpha_max_rad = self.alpha_max_rad.max(r.config.alpha);
+        if r.s.abs() < self.s_min_abs {
+            self.s_min_abs = r.s.abs();
+            self.t_s_min_abs_s = r.t_s;
+        }
+        self.e_max_m = self.e_max_m.max(r.error_m[0].hypot(r.error_m[1]));
+        for j in 0..3 {
+            self.tau_min_nm[j] = self.tau_min_nm[j].min(r.tau[j]);
+            self.tau_max_nm[j] = self.tau_max_nm[j].max(r.tau[j]);
+            self.tau_s_max_abs_nm[j] = self.tau_s_max_abs_nm[j].max(r.tau_s[j].abs());
+        }
+        self.loop_residual_max = self.loop_residual_max.max(r.loop_residual_m);
+        self.energy_residual_j = self
+            .energy_residual_j
+            .max((r.kinetic_energy_j - self.kinetic_energy_start_j - r.work_j).abs());
+    }
+}
+
+/// Aggregates of a run (the body of `summary.json`, less the scenario).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// `"completed"`, `"failed"` or `"interrupted"`.
+    pub status: &'static str,
+    /// Tag of the stop reason.
+    pub stop_reason: &'static str,
+    /// One-line description of the stop reason.
+    pub stop_detail: String,
+    /// Time of the last step reached (and of the last record written), seconds.
+    pub t_end_s: f64,
+    /// Smallest α over every step, radians.
+    pub alpha_min_rad: f64,
+    /// Largest α over every step, radians.
+    pub alpha_max_rad: f64,
+    /// Smallest |S| over every step.
+    pub s_min_abs: f64,
+    /// When it occurred, seconds.
+    pub t_s_min_abs_s: f64,
+    /// Largest tracking error norm over every step, metres.
+    pub e_max_m: f64,
+    /// Smallest torque per joint over every step, N·m.
+    pub tau_min_nm: [f64; 3],
+    /// Largest torque per joint over every step, N·m.
+    pub tau_max_nm: [f64; 3],
+    /// Largest |τs| per joint over every step, N·m.
+    pub tau_s_max_abs_nm: [f64; 3],
+    /// Largest `|η|∞` over every step, metres.
+    pub loop_residual_max: f64,
+    /// Largest `|ΔT − ∫τ·θ̇ dt|` over every step, joules.
     pub energy_residual_j: f64,
     /// Wall-clock time of the integration, seconds.
     pub wall_time_s: f64,
-    /// Records written.
+    /// Records written (on the output grid, plus the last step reached).
     pub records: usize,
     /// Accepted steps.
     pub steps: usize,
@@ -147,62 +310,38 @@ pub struct Summary {
 }
 
 impl Summary {
-    /// Computes the aggregates of a run.
+    /// The summary of a run, from its [`RunResult::stats`] (every step), whatever records it
+    /// kept.
     pub fn of(run: &RunResult) -> Self {
-        let recs = &run.records;
-        let mut s = Summary {
-            status: if run.stop == StopReason::Completed {
-                "completed"
-            } else {
-                "failed"
+        let st = &run.stats;
+        let empty = st.samples == 0;
+        // Keep the JSON free of infinities: an empty run has no extremes.
+        let or0 = |v: f64| if empty { 0.0 } else { v };
+        Summary {
+            status: match run.stop {
+                StopReason::Completed => "completed",
+                StopReason::Interrupted { .. } => "interrupted",
+                _ => "failed",
             },
             stop_reason: run.stop.tag(),
             stop_detail: run.stop.describe(),
-            t_end_s: recs.last().map_or(0.0, |r| r.t_s),
-            alpha_min_rad: f64::INFINITY,
-            alpha_max_rad: f64::NEG_INFINITY,
-            s_min_abs: f64::INFINITY,
-            t_s_min_abs_s: 0.0,
-            e_max_m: 0.0,
-            tau_min_nm: [f64::INFINITY; 3],
-            tau_max_nm: [f64::NEG_INFINITY; 3],
-            tau_s_max_abs_nm: [0.0; 3],
-            loop_residual_max: 0.0,
-            energy_residual_j: 0.0,
+            t_end_s: st.t_end_s,
+            alpha_min_rad: or0(st.alpha_min_rad),
+            alpha_max_rad: or0(st.alpha_max_rad),
+            s_min_abs: or0(st.s_min_abs),
+            t_s_min_abs_s: st.t_s_min_abs_s,
+            e_max_m: st.e_max_m,
+            tau_min_nm: st.tau_min_nm.map(or0),
+            tau_max_nm: st.tau_max_nm.map(or0),
+            tau_s_max_abs_nm: st.tau_s_max_abs_nm,
+            loop_residual_max: st.loop_residual_max,
+            energy_residual_j: st.energy_residual_j,
             wall_time_s: run.wall_time_s,
-            records: recs.len(),
+            records: run.records_written,
             steps: run.steps,
             rejected_steps: run.rejected_steps,
             evaluations: run.evaluations,
-        };
-        let t0 = recs.first().map_or(0.0, |r| r.kinetic_energy_j);
-        for r in recs {
-            s.alpha_min_rad = s.alpha_min_rad.min(r.config.alpha);
-            s.alpha_max_rad = s.alpha_max_rad.max(r.config.alpha);
-            if r.s.abs() < s.s_min_abs {
-                s.s_min_abs = r.s.abs();
-                s.t_s_min_abs_s = r.t_s;
-            }
-            s.e_max_m = s.e_max_m.max(r.error_m[0].hypot(r.error_m[1]));
-            for j in 0..3 {
-                s.tau_min_nm[j] = s.tau_min_nm[j].min(r.tau[j]);
-                s.tau_max_nm[j] = s.tau_max_nm[j].max(r.tau[j]);
-                s.tau_s_max_abs_nm[j] = s.tau_s_max_abs_nm[j].max(r.tau_s[j].abs());
-            }
-            s.loop_residual_max = s.loop_residual_max.max(r.loop_residual_m);
-            s.energy_residual_j = s
-                .energy_residual_j
-                .max((r.kinetic_energy_j - t0 - r.work_j).abs());
         }
-        if recs.is_empty() {
-            // Keep the JSON free of infinities: an empty run has no extremes.
-            s.alpha_min_rad = 0.0;
-            s.alpha_max_rad = 0.0;
-            s.s_min_abs = 0.0;
-            s.tau_min_nm = [0.0; 3];
-            s.tau_max_nm = [0.0; 3];
-        }
-        s
     }
 }
 

@@ -3,7 +3,14 @@
 //!
 //! `W = ∫τ·θ̇ dt` is integrated with the state so that the energy balance `ΔT = W` can be
 //! checked to integration accuracy.
+//!
+//! Both integrators write records on one output grid ([`RunSettings::output_interval_s`]);
+//! the summary's aggregates ([`RunStats`]) are accumulated at every step. Written records go
+//! to a [`RecordSink`] as the run goes (the CLI streams them to `timeseries.csv`), and
+//! [`RunResult::records`] keeps what [`RunOptions::keep`] asks for, so that a run's memory
+//! does not grow with its length unless the caller keeps every record.
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use nalgebra::{SVector, Vector3};
@@ -14,6 +21,8 @@ use rrr3_geometry::{
     inverse_kinematics,
 };
 use rrr3_velocity::{Kinematics, VelocityError};
+
+use crate::{RunStats, SimError};
 
 /// The integrated state `(θ, θ̇, W)`.
 pub type State = SVector<f64, 7>;
@@ -34,8 +43,6 @@ pub enum Integrator {
         atol: f64,
         /// Largest step, seconds.
         max_step_s: f64,
-        /// Records are written on this time grid (steps are clipped to land on it), seconds.
-        output_interval_s: f64,
     },
 }
 
@@ -62,8 +69,14 @@ pub struct RunSettings {
     pub control: ControlTiming,
     /// The run stops with [`StopReason::Singularity`] when `|S|` falls below this.
     pub s_stop: f64,
-    /// Record every n-th RK4 step (1: every step).
-    pub record_every: usize,
+    /// The output grid of both integrators, seconds (default 1e-3): RK4 writes a record every
+    /// `n = max(1, round(output_interval_s / dt_s))` steps (so the grid is `n·dt_s`);
+    /// Dormand–Prince clips its steps to land on it. A record is also written at t = 0 and
+    /// at the last step reached, on the grid or not (the end, a stop, an interrupt).
+    pub output_interval_s: f64,
+    /// RK4 only: write every n-th step instead of using [`RunSettings::output_interval_s`]
+    /// (the scenario's `run.record_every`, kept for files written before the output grid).
+    pub record_every: Option<usize>,
     /// Scale of the potential P (used in the records and by the avoidance law).
     pub potential: PotentialScale,
     /// Branch-following FK options.
@@ -78,12 +91,16 @@ impl RunSettings {
             duration_s: 2.5,
             control: ControlTiming::Continuous,
             s_stop: DEFAULT_S_STOP,
-            record_every: 1,
+            output_interval_s: DEFAULT_OUTPUT_INTERVAL_S,
+            record_every: None,
             potential: PotentialScale::DetJEtaPhi,
             branch: BranchOptions::default(),
         }
     }
 }
+
+/// Default output grid of both integrators, seconds (one record per millisecond).
+pub const DEFAULT_OUTPUT_INTERVAL_S: f64 = 1e-3;
 
 /// Default `|S|` at which a run is declared singular. At the paper's scale `|S| = 1e-3`
 /// means `|det Jηφ| ≈ 6e-7 m⁴` and a condition number of Jηφ in the thousands: the
@@ -175,6 +192,12 @@ pub enum StopReason {
         /// The best profile's orientation just before it, radians.
         alpha_rad: f64,
     },
+    /// The caller asked the run to stop ([`RunOptions::interrupt`]: Ctrl-C or SIGTERM in the
+    /// CLI). Not a failure of the scenario: the records reach `t_s`.
+    Interrupted {
+        /// The time reached, seconds.
+        t_s: f64,
+    },
 }
 
 impl StopReason {
@@ -191,6 +214,7 @@ impl StopReason {
             StopReason::NonFiniteState { .. } => "non_finite_state",
             StopReason::StepSizeTooSmall { .. } => "step_size_too_small",
             StopReason::NoCorridor { .. } => "no_corridor",
+            StopReason::Interrupted { .. } => "interrupted",
         }
     }
 
@@ -246,6 +270,7 @@ impl StopReason {
                 "no orientation corridor: the path is blocked at s = {s_m:.4} m (t = {t_s:.4} s, point ({:.4}, {:.4}) m, best α before it {alpha_rad:.4} rad)",
                 point_m[0], point_m[1]
             ),
+            StopReason::Interrupted { t_s } => format!("interrupted at t = {t_s:.4} s"),
         }
     }
 }
@@ -281,11 +306,21 @@ pub struct Record {
     pub work_j: f64,
 }
 
-/// What a run produced: every record up to the stop, and why it stopped.
+/// What a run produced: the records it was asked to keep, the aggregates of every step, and
+/// why it stopped.
 #[derive(Debug, Clone)]
 pub struct RunResult {
-    /// Records in time order.
+    /// The records kept, in time order, by the policy of [`RunOptions::keep`]: with
+    /// [`KeepRecords::All`] (what [`Simulation::run`] does) every written record, i.e. every
+    /// point of the output grid up to the stop; with [`KeepRecords::Every`] or
+    /// [`KeepRecords::AtMost`] a strided subset that always ends with the last written
+    /// record; with [`KeepRecords::None`] nothing. The summary never depends on it: see
+    /// [`RunResult::stats`].
     pub records: Vec<Record>,
+    /// Records written on the output grid (to the sink, if any), whether kept or not.
+    pub records_written: usize,
+    /// Aggregates over every step (not only the written records).
+    pub stats: RunStats,
     /// Why the run stopped.
     pub stop: StopReason,
     /// Wall-clock time of the integration, seconds.
@@ -296,6 +331,143 @@ pub struct RunResult {
     pub rejected_steps: usize,
     /// Derivative evaluations (FK + dynamics + control).
     pub evaluations: usize,
+}
+
+/// Which written records a run keeps in [`RunResult::records`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum KeepRecords {
+    /// Every written record (memory grows with the run's length).
+    All,
+    /// Every n-th written record (n ≥ 1), and the last one.
+    Every(usize),
+    /// At most about this many records, evenly strided over the run's expected length, and
+    /// the last one: a bounded, decimated copy (what the CLI's figures draw).
+    AtMost(usize),
+    /// None: only the sink sees the records; [`RunResult::stats`] is complete all the same.
+    None,
+}
+
+/// Where a run's written records go, one at a time, as the run goes (e.g.
+/// [`crate::CsvWriter`], which streams them to `timeseries.csv`).
+pub trait RecordSink {
+    /// Takes the next written record.
+    ///
+    /// # Errors
+    /// Any [`SimError`]; it ends the run ([`Simulation::run_with`] returns it).
+    fn record(&mut self, record: &Record) -> Result<(), SimError>;
+}
+
+impl<F: FnMut(&Record) -> Result<(), SimError>> RecordSink for F {
+    fn record(&mut self, record: &Record) -> Result<(), SimError> {
+        self(record)
+    }
+}
+
+/// How to run: what to keep, where the records go, progress and interruption.
+pub struct RunOptions<'a> {
+    /// What [`RunResult::records`] keeps.
+    pub keep: KeepRecords,
+    /// Receives every written record, in time order.
+    pub sink: Option<&'a mut dyn RecordSink>,
+    /// Called with the simulated time now and then (every 2000 RK4 steps, every 0.2 s of
+    /// Dormand–Prince time).
+    pub progress: Option<&'a mut dyn FnMut(f64)>,
+    /// Checked before every step: once it reads `true` the run stops with
+    /// [`StopReason::Interrupted`] at the time reached, and the last step's record is written.
+    pub interrupt: Option<&'a AtomicBool>,
+}
+
+impl RunOptions<'_> {
+    /// Keep every record; no sink, progress or interrupt (what [`Simulation::run`] does).
+    pub fn keep_all() -> Self {
+        Self {
+            keep: KeepRecords::All,
+            sink: None,
+            progress: None,
+            interrupt: None,
+        }
+    }
+}
+
+/// The run's bookkeeping: the aggregates of every step, the output grid, the kept records.
+struct Recorder<'a> {
+    sink: Option<&'a mut dyn RecordSink>,
+    /// Keep every `keep_stride`-th written record; 0: none.
+    keep_stride: usize,
+    records: Vec<Record>,
+    written: usize,
+    stats: RunStats,
+    /// The last step's record, when it was not on the grid (written by `finish`).
+    pending: Option<Record>,
+    /// The last written record, when it was not kept (kept by `finish`).
+    unkept: Option<Record>,
+}
+
+impl<'a> Recorder<'a> {
+    fn new(sink: Option<&'a mut dyn RecordSink>, keep: KeepRecords, expected: usize) -> Self {
+        let keep_stride = match keep {
+            KeepRecords::All => 1,
+            KeepRecords::Every(n) => n.max(1),
+            KeepRecords::AtMost(m) => expected.div_ceil(m.max(2)).max(1),
+            KeepRecords::None => 0,
+        };
+        let reserve = if keep_stride == 0 {
+            0
+        } else {
+            // Bounded: a long run with `All` grows the vector as it goes.
+            (expected / keep_stride + 2).min(1 << 16)
+        };
+        Self {
+            sink,
+            keep_stride,
+            records: Vec::with_capacity(reserve),
+            written: 0,
+            stats: RunStats::new(),
+            pending: None,
+            unkept: None,
+        }
+    }
+
+    /// One step's record: into the aggregates always, to the output if `on_grid`.
+    #[inline]
+    fn step(&mut self, r: Record, on_grid: bool) -> Result<(), SimError> {
+        self.stats.add(&r);
+        if on_grid {
+            self.pending = None;
+            self.emit(r)
+        } else {
+            self.pending = Some(r);
+            Ok(())
+        }
+    }
+
+    fn emit(&mut self, r: Record) -> Result<(), SimError> {
+        if let Some(s) = self.sink.as_deref_mut() {
+            s.record(&r)?;
+        }
+        if self.keep_stride > 0 {
+            if self.written % self.keep_stride == 0 {
+                self.records.push(r);
+                self.unkept = None;
+            } else {
+                self.unkept = Some(r);
+            }
+        }
+        self.written += 1;
+        Ok(())
+    }
+
+    /// Writes the last step reached if it was off the grid; keeps the last written record.
+    fn finish(&mut self) -> Result<(), SimError> {
+        if let Some(r) = self.pending.take() {
+            self.emit(r)?;
+        }
+        if let Some(r) = self.unkept.take() {
+            self.records.push(r);
+        }
+        Ok(())
+    }
 }
 
 /// A ready-to-run simulation.
@@ -675,71 +847,131 @@ impl Simulation {
         ])
     }
 
-    /// Runs to completion or to the first stop. Never panics on a numerical failure: the
-    /// records up to that moment are returned with the reason.
+    /// Runs to completion or to the first stop, keeping every written record. Never panics
+    /// on a numerical failure: the records up to that moment are returned with the reason.
     pub fn run(&self) -> RunResult {
-        self.run_with_progress(&mut |_t| {})
+        self.run_unfailing(RunOptions::keep_all())
     }
 
     /// As [`Simulation::run`], calling `progress(t)` now and then.
     pub fn run_with_progress(&self, progress: &mut dyn FnMut(f64)) -> RunResult {
-        let clock = Instant::now();
-        let mut out = RunResult {
-            records: Vec::new(),
-            stop: StopReason::Completed,
-            wall_time_s: 0.0,
-            steps: 0,
-            rejected_steps: 0,
-            evaluations: 0,
-        };
-        let y0 = self.initial_state();
-        if let Integrator::Rk4 { dt_s } = self.settings.integrator {
-            let n = (self.settings.duration_s / dt_s / self.settings.record_every as f64) as usize;
-            out.records.reserve(n + 2);
+        self.run_unfailing(RunOptions {
+            progress: Some(progress),
+            ..RunOptions::keep_all()
+        })
+    }
+
+    fn run_unfailing(&self, opts: RunOptions<'_>) -> RunResult {
+        debug_assert!(opts.sink.is_none());
+        match self.run_with(opts) {
+            Ok(r) => r,
+            // Only a sink can fail, and there is none.
+            Err(e) => unreachable!("a run without a sink failed: {e}"),
         }
+    }
+
+    /// Runs with the given options: the written records go to `opts.sink` as the run goes,
+    /// [`RunResult::records`] keeps what `opts.keep` says, and `opts.interrupt` can stop the
+    /// run between two steps. Memory does not grow with the run's length unless
+    /// [`KeepRecords::All`] is asked for.
+    ///
+    /// # Errors
+    /// Only the sink's: the first error it returns ends the run.
+    pub fn run_with(&self, opts: RunOptions<'_>) -> Result<RunResult, SimError> {
+        let clock = Instant::now();
+        let RunOptions {
+            keep,
+            sink,
+            progress,
+            interrupt,
+        } = opts;
+        let mut no_progress = |_t: f64| {};
+        let progress: &mut dyn FnMut(f64) = match progress {
+            Some(p) => p,
+            None => &mut no_progress,
+        };
+        let interrupted = || interrupt.is_some_and(|f| f.load(Ordering::Relaxed));
+        let expected = (self.settings.duration_s / self.output_step_s()).ceil() as usize + 2;
+        let mut rec = Recorder::new(sink, keep, expected);
+        let mut steps = (0, 0, 0);
+        let stop = self.run_into(&mut rec, &mut steps, progress, &interrupted);
+        let stop = match stop {
+            Ok(s) => s,
+            Err(e) => return Err(e),
+        };
+        rec.finish()?;
+        let (steps, rejected_steps, evaluations) = steps;
+        Ok(RunResult {
+            records: rec.records,
+            records_written: rec.written,
+            stats: rec.stats,
+            stop,
+            wall_time_s: clock.elapsed().as_secs_f64(),
+            steps,
+            rejected_steps,
+            evaluations,
+        })
+    }
+
+    /// The spacing of the written records, seconds (RK4: a whole number of steps).
+    fn output_step_s(&self) -> f64 {
+        match self.settings.integrator {
+            Integrator::Rk4 { dt_s } => dt_s * self.rk4_stride(dt_s) as f64,
+            Integrator::DormandPrince { .. } => self.settings.output_interval_s,
+        }
+    }
+
+    /// RK4 writes every `rk4_stride`-th step.
+    fn rk4_stride(&self, dt_s: f64) -> usize {
+        match self.settings.record_every {
+            Some(n) => n.max(1),
+            None => ((self.settings.output_interval_s / dt_s).round() as usize).max(1),
+        }
+    }
+
+    /// The run from t = 0; `counts` are (accepted steps, rejected steps, evaluations).
+    fn run_into(
+        &self,
+        rec: &mut Recorder<'_>,
+        counts: &mut (usize, usize, usize),
+        progress: &mut dyn FnMut(f64),
+        interrupted: &dyn Fn() -> bool,
+    ) -> Result<StopReason, SimError> {
+        let y0 = self.initial_state();
         let start_kin = match Kinematics::new(self.model.manipulator(), &self.start) {
             Ok(k) => k,
-            Err(e) => {
-                out.stop = stop_from_dynamics(&e.into(), 0.0, &self.start, &self.model);
-                out.wall_time_s = clock.elapsed().as_secs_f64();
-                return out;
-            }
+            Err(e) => return Ok(stop_from_dynamics(&e.into(), 0.0, &self.start, &self.model)),
         };
         let first = match self.stage(0.0, &y0, &start_kin, None) {
             Ok(s) => s,
-            Err(stop) => {
-                out.stop = stop;
-                out.wall_time_s = clock.elapsed().as_secs_f64();
-                return out;
-            }
+            Err(stop) => return Ok(stop),
         };
-        out.evaluations += 1;
-        out.records.push(self.record(0.0, &y0, &first));
+        counts.2 += 1;
+        rec.step(self.record(0.0, &y0, &first), true)?;
         if let Some(stop) = self.blocked.clone().or_else(|| self.check_reference()) {
-            out.stop = stop;
-            out.wall_time_s = clock.elapsed().as_secs_f64();
-            return out;
+            return Ok(stop);
         }
-        out.stop = match self.settings.integrator {
-            Integrator::Rk4 { dt_s } => self.run_rk4(dt_s, y0, first, &mut out, progress),
+        match self.settings.integrator {
+            Integrator::Rk4 { dt_s } => {
+                self.run_rk4(dt_s, y0, first, rec, counts, progress, interrupted)
+            }
             Integrator::DormandPrince {
                 rtol,
                 atol,
                 max_step_s,
-                output_interval_s,
             } => self.run_dopri(
                 rtol,
                 atol,
                 max_step_s,
-                output_interval_s,
+                self.settings.output_interval_s,
                 y0,
                 first,
-                &mut out,
+                rec,
+                counts,
                 progress,
+                interrupted,
             ),
-        };
-        out.wall_time_s = clock.elapsed().as_secs_f64();
-        out
+        }
     }
 
     fn sample_period(&self) -> Option<f64> {
@@ -754,10 +986,13 @@ impl Simulation {
         dt: f64,
         mut y: State,
         mut cur: Stage,
-        out: &mut RunResult,
+        rec: &mut Recorder<'_>,
+        counts: &mut (usize, usize, usize),
         progress: &mut dyn FnMut(f64),
-    ) -> StopReason {
+        interrupted: &dyn Fn() -> bool,
+    ) -> Result<StopReason, SimError> {
         let n_steps = (self.settings.duration_s / dt).round() as usize;
+        let stride = self.rk4_stride(dt);
         let breaks = self.reference.breakpoints();
         let period = self.sample_period();
         let mut held: Option<ControlOutput> = period.map(|_| cur.ctrl);
@@ -768,8 +1003,11 @@ impl Simulation {
             if k % 2000 == 0 {
                 progress(t);
             }
+            if interrupted() {
+                return Ok(StopReason::Interrupted { t_s: t });
+            }
             let h = held.as_ref();
-            out.evaluations += 4;
+            counts.2 += 4;
             // A jump of the reference acceleration inside the step: split the step there, so
             // that RK4 never integrates across a discontinuity of its right-hand side.
             let y1 = match breaks
@@ -778,7 +1016,7 @@ impl Simulation {
             {
                 None => self.rk4_step(t, dt, &y, &cur.deriv, &cur.eval.vel.kin, h, Side::Right),
                 Some(&tb) => {
-                    out.evaluations += 4;
+                    counts.2 += 4;
                     self.rk4_step(t, tb - t, &y, &cur.deriv, &cur.eval.vel.kin, h, Side::Left)
                         .and_then(|ya| {
                             let mid = self.stage(tb, &ya, &cur.eval.vel.kin, h)?;
@@ -796,7 +1034,7 @@ impl Simulation {
             };
             let y1 = match y1 {
                 Ok(v) => v,
-                Err(stop) => return stop,
+                Err(stop) => return Ok(stop),
             };
             // The ZOH sample at the end of this step, if one falls due there.
             let sample_now = period.is_some() && t1 >= next_sample - 1e-9 * dt;
@@ -807,7 +1045,7 @@ impl Simulation {
                 if sample_now { None } else { h },
             ) {
                 Ok(s) => s,
-                Err(stop) => return stop,
+                Err(stop) => return Ok(stop),
             };
             y = y1;
             if let Some(p) = period
@@ -819,12 +1057,11 @@ impl Simulation {
                 }
             }
             cur = s_new;
-            out.steps += 1;
-            if (k + 1) % self.settings.record_every == 0 || k + 1 == n_steps {
-                out.records.push(self.record(t1, &y, &cur));
-            }
+            counts.0 += 1;
+            let on_grid = (k + 1) % stride == 0 || k + 1 == n_steps;
+            rec.step(self.record(t1, &y, &cur), on_grid)?;
         }
-        StopReason::Completed
+        Ok(StopReason::Completed)
     }
 
     #[allow(
@@ -839,9 +1076,11 @@ impl Simulation {
         out_dt: f64,
         mut y: State,
         mut cur: Stage,
-        out: &mut RunResult,
+        rec: &mut Recorder<'_>,
+        counts: &mut (usize, usize, usize),
         progress: &mut dyn FnMut(f64),
-    ) -> StopReason {
+        interrupted: &dyn Fn() -> bool,
+    ) -> Result<StopReason, SimError> {
         const C: [f64; 7] = [0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0];
         const A: [[f64; 6]; 7] = [
             [0.0; 6],
@@ -897,6 +1136,9 @@ impl Simulation {
                 progress(t);
                 last_progress = t;
             }
+            if interrupted() {
+                return Ok(StopReason::Interrupted { t_s: t });
+            }
             // Land exactly on the output grid, the control samples and the end.
             let next_break = breaks
                 .iter()
@@ -948,13 +1190,13 @@ impl Simulation {
                     }
                 }
             }
-            out.evaluations += 6;
+            counts.2 += 6;
             let (Some(s_new), None) = (last_stage, failed.clone()) else {
                 // A failed stage: retry smaller; give up below h_min.
                 h = hs * 0.25;
-                out.rejected_steps += 1;
+                counts.1 += 1;
                 if h < h_min {
-                    return failed.unwrap_or(StopReason::StepSizeTooSmall { t_s: t, h_s: h });
+                    return Ok(failed.unwrap_or(StopReason::StepSizeTooSmall { t_s: t, h_s: h }));
                 }
                 continue;
             };
@@ -981,7 +1223,7 @@ impl Simulation {
                 t += hs;
                 y = y_new;
                 cur = s_new;
-                out.steps += 1;
+                counts.0 += 1;
                 if let Some(p) = period
                     && t >= next_sample - 1e-12
                 {
@@ -995,12 +1237,13 @@ impl Simulation {
                     // reference's value after it.
                     match self.stage(t, &y, &cur.eval.vel.kin, held.as_ref()) {
                         Ok(s) => cur = s,
-                        Err(stop) => return stop,
+                        Err(stop) => return Ok(stop),
                     }
-                    out.evaluations += 1;
+                    counts.2 += 1;
                 }
-                if t >= next_out - 1e-12 || t >= t_end - 1e-12 {
-                    out.records.push(self.record(t, &y, &cur));
+                let on_grid = t >= next_out - 1e-12 || t >= t_end - 1e-12;
+                rec.step(self.record(t, &y, &cur), on_grid)?;
+                if on_grid {
                     while next_out <= t + 1e-12 {
                         next_out += out_dt;
                     }
@@ -1012,13 +1255,13 @@ impl Simulation {
                     hs * factor
                 };
             } else {
-                out.rejected_steps += 1;
+                counts.1 += 1;
                 h = hs * factor;
                 if h < h_min {
-                    return StopReason::StepSizeTooSmall { t_s: t, h_s: h };
+                    return Ok(StopReason::StepSizeTooSmall { t_s: t, h_s: h });
                 }
             }
         }
-        StopReason::Completed
+        Ok(StopReason::Completed)
     }
 }

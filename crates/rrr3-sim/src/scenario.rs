@@ -303,7 +303,9 @@ pub struct IntegratorConfig {
     pub atol: f64,
     /// Dormand–Prince largest step, seconds.
     pub max_step_s: f64,
-    /// Dormand–Prince output grid, seconds.
+    /// The output grid of both integrators, seconds (default 1e-3): RK4 writes a record every
+    /// `round(output_interval_s / dt_s)` steps (at least every step), Dormand–Prince clips
+    /// its steps to land on it. The summary's extrema are taken over every step all the same.
     pub output_interval_s: f64,
 }
 
@@ -317,8 +319,11 @@ pub struct RunConfig {
     pub control_rate_hz: f64,
     /// Stop when |S| falls below this.
     pub s_stop: f64,
-    /// Record every n-th step (RK4).
-    pub record_every: usize,
+    /// RK4 only, kept for files written before the output grid: when given, write every
+    /// n-th step and ignore `integrator.output_interval_s` (so an old file's
+    /// `record_every = 1` still writes every step). Omitted: the output grid.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub record_every: Option<usize>,
 }
 
 /// The plant's parameters relative to the controller's model: multipliers on every mass
@@ -413,7 +418,7 @@ impl Default for IntegratorConfig {
             rtol: 1e-10,
             atol: 1e-12,
             max_step_s: 1e-2,
-            output_interval_s: 1e-3,
+            output_interval_s: crate::DEFAULT_OUTPUT_INTERVAL_S,
         }
     }
 }
@@ -424,7 +429,7 @@ impl Default for RunConfig {
             duration_s: 2.5,
             control_rate_hz: 0.0,
             s_stop: crate::DEFAULT_S_STOP,
-            record_every: 1,
+            record_every: None,
         }
     }
 }
@@ -437,6 +442,10 @@ impl Default for PlantConfig {
         }
     }
 }
+
+/// Smallest integrator step, largest step and output interval, seconds (and so the largest
+/// control rate, 1e7 Hz).
+const MIN_STEP_S: f64 = 1e-7;
 
 fn range_err(key: &str, value: impl std::fmt::Display, allowed: &'static str) -> SimError {
     SimError::OutOfRange {
@@ -630,8 +639,14 @@ impl Scenario {
             ));
         }
         let g = &self.integrator;
-        if !(g.dt_s.is_finite() && g.dt_s > 0.0 && g.dt_s <= 0.01) {
-            return Err(range_err("integrator.dt_s", g.dt_s, "0 < dt_s <= 0.01 s"));
+        // The lower bounds keep a run finite: a step or an output interval of 1e-300 s would
+        // never reach the end.
+        if !(g.dt_s >= MIN_STEP_S && g.dt_s <= 0.01) {
+            return Err(range_err(
+                "integrator.dt_s",
+                g.dt_s,
+                "1e-7 <= dt_s <= 0.01 s",
+            ));
         }
         if !(g.rtol > 0.0 && g.rtol < 1.0) {
             return Err(range_err("integrator.rtol", g.rtol, "0 < rtol < 1"));
@@ -639,8 +654,20 @@ impl Scenario {
         if !(g.atol > 0.0 && g.atol.is_finite()) {
             return Err(range_err("integrator.atol", g.atol, "a finite number > 0"));
         }
-        positive("integrator.max_step_s", g.max_step_s)?;
-        positive("integrator.output_interval_s", g.output_interval_s)?;
+        if !(g.max_step_s >= MIN_STEP_S && g.max_step_s.is_finite()) {
+            return Err(range_err(
+                "integrator.max_step_s",
+                g.max_step_s,
+                "a finite number >= 1e-7 s",
+            ));
+        }
+        if !(g.output_interval_s >= MIN_STEP_S && g.output_interval_s.is_finite()) {
+            return Err(range_err(
+                "integrator.output_interval_s",
+                g.output_interval_s,
+                "a finite number >= 1e-7 s",
+            ));
+        }
         let r = &self.run;
         if !(r.duration_s.is_finite() && r.duration_s > 0.0 && r.duration_s <= 3600.0) {
             return Err(range_err(
@@ -649,11 +676,11 @@ impl Scenario {
                 "0 < duration_s <= 3600 s",
             ));
         }
-        if !(r.control_rate_hz.is_finite() && r.control_rate_hz >= 0.0) {
+        if !(r.control_rate_hz >= 0.0 && r.control_rate_hz <= 1.0 / MIN_STEP_S) {
             return Err(range_err(
                 "run.control_rate_hz",
                 r.control_rate_hz,
-                "0 (continuous) or a rate > 0 Hz",
+                "0 (continuous) or a rate > 0 Hz, at most 1e7 Hz",
             ));
         }
         if r.control_rate_hz > 0.0 && self.integrator.kind == IntegratorKind::Rk4 {
@@ -669,12 +696,8 @@ impl Scenario {
         if !(r.s_stop.is_finite() && r.s_stop > 0.0 && r.s_stop < 1.0) {
             return Err(range_err("run.s_stop", r.s_stop, "0 < s_stop < 1"));
         }
-        if r.record_every == 0 {
-            return Err(range_err(
-                "run.record_every",
-                r.record_every,
-                "an integer >= 1",
-            ));
+        if r.record_every == Some(0) {
+            return Err(range_err("run.record_every", 0, "an integer >= 1"));
         }
         positive("plant.platform_mass_scale", self.plant.platform_mass_scale)?;
         positive("plant.link_mass_scale", self.plant.link_mass_scale)?;
@@ -921,7 +944,6 @@ impl Scenario {
                     rtol: g.rtol,
                     atol: g.atol,
                     max_step_s: g.max_step_s,
-                    output_interval_s: g.output_interval_s,
                 },
             },
             duration_s: self.run.duration_s,
@@ -933,6 +955,7 @@ impl Scenario {
                 ControlTiming::Continuous
             },
             s_stop: self.run.s_stop,
+            output_interval_s: g.output_interval_s,
             record_every: self.run.record_every,
             potential: self.potential_scale(),
             branch: rrr3_geometry::BranchOptions::default(),

@@ -6,10 +6,11 @@
 //! changes that.
 
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use serde::Serialize;
 
-use crate::{Scenario, SimError, Summary};
+use crate::{KeepRecords, RunOptions, Scenario, SimError, StopReason, Summary};
 
 /// The parameter a sweep varies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -94,6 +95,23 @@ pub fn sweep(
     param: SweepParam,
     values: &[f64],
 ) -> Result<Vec<SweepPoint>, SimError> {
+    sweep_with(base, base_dir, param, values, None)
+}
+
+/// As [`sweep`], stoppable: once `interrupt` reads `true` the running runs stop and no new
+/// one starts. The result holds the runs that ended on their own (completed or failed), in
+/// the order of `values`; the interrupted and the unstarted ones are left out. No run keeps
+/// its records (only its summary), so memory does not grow with the runs' length.
+///
+/// # Errors
+/// The first set-up error ([`SimError`]) met.
+pub fn sweep_with(
+    base: &Scenario,
+    base_dir: &Path,
+    param: SweepParam,
+    values: &[f64],
+    interrupt: Option<&AtomicBool>,
+) -> Result<Vec<SweepPoint>, SimError> {
     let sims = values
         .iter()
         .map(|&v| {
@@ -111,7 +129,21 @@ pub fn sweep(
         for (sims, slots) in sims.chunks(chunk).zip(out.chunks_mut(chunk)) {
             scope.spawn(move || {
                 for ((v, sim), slot) in sims.iter().zip(slots.iter_mut()) {
-                    let run = sim.run();
+                    if interrupt.is_some_and(|f| f.load(Ordering::Relaxed)) {
+                        break;
+                    }
+                    let opts = RunOptions {
+                        keep: KeepRecords::None,
+                        interrupt,
+                        ..RunOptions::keep_all()
+                    };
+                    // No sink: nothing can fail.
+                    let Ok(run) = sim.run_with(opts) else {
+                        continue;
+                    };
+                    if matches!(run.stop, StopReason::Interrupted { .. }) {
+                        break;
+                    }
                     let summary = Summary::of(&run);
                     let tau_max_abs_nm = (0..3)
                         .map(|j| summary.tau_min_nm[j].abs().max(summary.tau_max_nm[j].abs()))
