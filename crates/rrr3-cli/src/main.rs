@@ -221,14 +221,22 @@ fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
             .with_context(|| format!("writing {}", path.display()))?;
     }
     Ok(if interrupted {
-        ExitCode::from(EXIT_INTERRUPTED)
+        exit_interrupted()
     } else {
         ExitCode::SUCCESS
     })
 }
 
-/// Exit status of a command ended by Ctrl-C or SIGTERM (128 + SIGINT, as shells report it).
-const EXIT_INTERRUPTED: u8 = 130;
+/// Exit status of a command ended by a signal, as shells report it: 128 + the signal (130
+/// for Ctrl-C, 143 for SIGTERM).
+fn exit_interrupted() -> ExitCode {
+    let sig = SIGNAL.load(Ordering::Relaxed);
+    ExitCode::from(128 + u8::try_from(sig).unwrap_or(2).min(127))
+}
+
+/// The signal that set the interrupt flag (SIGINT unless SIGTERM came).
+static SIGNAL: std::sync::LazyLock<Arc<std::sync::atomic::AtomicUsize>> =
+    std::sync::LazyLock::new(|| Arc::new(std::sync::atomic::AtomicUsize::new(2)));
 
 /// Records the figures of a run keep at most: a decimated copy, whatever the run's length
 /// (the CSV has every record).
@@ -243,6 +251,8 @@ fn interrupt_flag() -> Result<Arc<AtomicBool>> {
     for (sig, code) in [(SIGINT, 130), (SIGTERM, 143)] {
         // In this order: the shutdown sees the flag as the earlier signal left it.
         signal_hook::flag::register_conditional_shutdown(sig, code, Arc::clone(&flag))
+            .context("installing the signal handler")?;
+        signal_hook::flag::register_usize(sig, Arc::clone(&SIGNAL), sig as usize)
             .context("installing the signal handler")?;
         signal_hook::flag::register(sig, Arc::clone(&flag))
             .context("installing the signal handler")?;
@@ -740,7 +750,7 @@ fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
             "rrr3: interrupted at t = {:.4} s; the files hold the run up to there (figures not drawn)",
             summary.t_end_s
         );
-        return Ok(ExitCode::from(EXIT_INTERRUPTED));
+        return Ok(exit_interrupted());
     }
     if !a.no_plots {
         let clock = Instant::now();
