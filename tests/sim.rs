@@ -57,6 +57,9 @@ const ALPHA_AGREEMENT_DEG: f64 = 1e-3;
 /// Paper RK4 step, seconds (SPEC §8 preset).
 const DT_S: f64 = 1e-4;
 
+/// The output grid of the preset, seconds: one record every 10 steps.
+const OUT_S: f64 = 1e-3;
+
 /// ZOH control rate, Hz.
 const ZOH_RATE_HZ: f64 = 1000.0;
 
@@ -173,16 +176,19 @@ fn check_singular_run_and_files(sc: &Scenario, tag: &str) {
     );
     assert!(s.abs() < sc.run.s_stop, "{tag}: stop S = {s}");
     let last = r.records.last().expect("records up to the stop");
-    // The stop is found at an RK4 stage of the step after the last record: t + dt/2 or t + dt.
+    // The last record is the last step reached, on the output grid or not; the stop is found
+    // at an RK4 stage of the step after it: t + dt/2 or t + dt.
     assert!(
         t_stop >= last.t_s && t_stop - last.t_s <= DT_S * (1.0 + 1e-9),
         "{tag}: last record {} s, stop {t_stop} s",
         last.t_s
     );
+    let on_grid = (last.t_s / OUT_S).floor() as usize + 1;
+    let off_grid = usize::from((last.t_s / OUT_S - (last.t_s / OUT_S).round()).abs() > 1e-6);
     assert_eq!(
         r.records.len(),
-        (last.t_s / DT_S).round() as usize + 1,
-        "{tag}: every step recorded"
+        on_grid + off_grid,
+        "{tag}: the 1 ms grid, and the last step"
     );
 
     let dir = TempDir::new(tag);
@@ -235,11 +241,11 @@ fn check_singular_run_and_files(sc: &Scenario, tag: &str) {
 fn paper_run_completes_away_from_the_singularity() {
     let r = paper_run();
     assert_eq!(r.stop, StopReason::Completed);
-    let n = (2.5 / DT_S).round() as usize;
+    let n = (2.5 / OUT_S).round() as usize;
     assert_eq!(
         r.records.len(),
         n + 1,
-        "a record at t = 0 and after every step"
+        "a record at t = 0 and on the 1 ms grid"
     );
     assert!((r.records.last().unwrap().t_s - 2.5).abs() < 1e-12);
 
@@ -262,19 +268,19 @@ fn paper_run_completes_away_from_the_singularity() {
         .fold(0.0, f64::max);
     assert!(energy <= ENERGY_RESIDUAL_J, "max |ΔT − W| = {energy:e} J");
 
-    // The summary agrees with the records.
+    // The summary, taken over every step, is at least as extreme as the records.
     let s = Summary::of(r);
     assert_eq!(s.status, "completed");
-    assert_eq!(s.s_min_abs, s_min);
-    assert_eq!(s.e_max_m, e);
-    assert_eq!(s.energy_residual_j, energy);
+    assert!(s.s_min_abs <= s_min && s.s_min_abs > S_MIN_PAPER);
+    assert!(s.e_max_m >= e && s.e_max_m < E_MAX_CONTINUOUS_M);
+    assert!(s.energy_residual_j >= energy && s.energy_residual_j <= ENERGY_RESIDUAL_J);
 
     // SPEC §9, figs 9–10: α changes a lot to keep away from S = 0 — up to ≈ 0.71 rad at
     // t ≈ 0.9 s (top right of the circle), down to ≈ −1.17 rad at t ≈ 1.6 s (bottom left).
     // The paper's snapshots give 0.72 and −1.02 rad. (After the circle closes at 2.2 s the
     // reference holds but the undamped null-space motion keeps turning the platform: α reaches
     // 2.0 rad at 2.5 s.)
-    let alpha_at = |t: f64| r.records[(t / DT_S).round() as usize].config.alpha;
+    let alpha_at = |t: f64| r.records[(t / OUT_S).round() as usize].config.alpha;
     assert!(alpha_at(0.9) > 0.5, "α(0.9 s) = {}", alpha_at(0.9));
     assert!(alpha_at(1.55) < -0.8, "α(1.55 s) = {}", alpha_at(1.55));
 }
@@ -309,7 +315,7 @@ fn rk4_and_dormand_prince_agree_on_alpha() {
     assert_eq!(dp.records.len(), 2501);
     let mut worst: f64 = 0.0;
     for r in &dp.records {
-        let k = (r.t_s / DT_S).round() as usize;
+        let k = (r.t_s / OUT_S).round() as usize;
         let q = &rk4.records[k];
         // The grid times are accumulated sums of steps: equal up to rounding.
         assert!((q.t_s - r.t_s).abs() < 1e-9, "{} vs {}", q.t_s, r.t_s);
@@ -326,6 +332,8 @@ fn rk4_and_dormand_prince_agree_on_alpha() {
 fn sampled_control_has_a_realistic_error_and_piecewise_constant_torque() {
     let mut sc = Scenario::paper();
     sc.run.control_rate_hz = ZOH_RATE_HZ;
+    // Every step, to see the hold between two samples.
+    sc.integrator.output_interval_s = DT_S;
     let r = run(&sc);
     assert_eq!(r.stop, StopReason::Completed);
     let e_zoh = e_max(&r.records);
