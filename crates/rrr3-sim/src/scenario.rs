@@ -471,6 +471,42 @@ fn finite(key: &str, v: f64) -> Result<(), SimError> {
     }
 }
 
+/// The dotted key written at byte `at` of a TOML text, and its line (1-based): the table
+/// header in force there and the bare key at `at` (`controller.kp`), or the header itself when
+/// `at` is on one (`run`). A syntax error has only a position; this names the key for it (a
+/// doubled key or table, say). `.` when no key is there.
+fn key_at(text: &str, at: usize) -> (String, usize) {
+    let at = at.min(text.len());
+    let before = text.get(..at).unwrap_or("");
+    let line_no = before.matches('\n').count() + 1;
+    let line_start = before.rfind('\n').map_or(0, |p| p + 1);
+    let line = text[line_start..].lines().next().unwrap_or("").trim();
+    let bare = |k: &str| {
+        let k = k.trim();
+        (!k.is_empty()
+            && k.chars()
+                .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c)))
+        .then(|| k.to_string())
+    };
+    let header = |l: &str| {
+        l.trim()
+            .strip_prefix('[')
+            .and_then(|h| h.trim_start_matches('[').split(']').next())
+            .and_then(bare)
+    };
+    if let Some(h) = header(line) {
+        return (h, line_no);
+    }
+    let table = text[..line_start].lines().rev().find_map(header);
+    let key = line.split_once('=').and_then(|(k, _)| bare(k));
+    let dotted = match (table, key) {
+        (Some(t), Some(k)) => format!("{t}.{k}"),
+        (None, Some(k)) => k,
+        (_, None) => ".".into(),
+    };
+    (dotted, line_no)
+}
+
 impl Scenario {
     /// The paper's section-5 scenario (SPEC §8).
     pub fn paper() -> Self {
@@ -493,9 +529,18 @@ impl Scenario {
     /// [`SimError::Parse`] naming the key path for syntax errors, unknown keys and wrong types;
     /// the range checks of [`Scenario::validate`] as [`SimError::OutOfRange`].
     pub fn from_toml(text: &str) -> Result<Self, SimError> {
-        let de = toml::Deserializer::parse(text).map_err(|e| SimError::Parse {
-            key: ".".into(),
-            message: e.message().to_string(),
+        let de = toml::Deserializer::parse(text).map_err(|e| {
+            let (key, line) = e
+                .span()
+                .map_or((".".to_string(), 0), |span| key_at(text, span.start));
+            SimError::Parse {
+                key,
+                message: if line > 0 {
+                    format!("{} (line {line})", e.message())
+                } else {
+                    e.message().to_string()
+                },
+            }
         })?;
         let sc: Scenario = serde_path_to_error::deserialize(de).map_err(|e| SimError::Parse {
             key: e.path().to_string(),
