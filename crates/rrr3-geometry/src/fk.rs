@@ -10,12 +10,11 @@
 //! form in `(cos α, sin α)`. With `α = α0 + 2·atan(t)` this is a polynomial of degree 8 in `t`
 //! that carries the factor `1 + t²` (the isotropic directions) once: dividing it out leaves
 //! the degree-6 polynomial of eq. 9. Its roots are the eigenvalues of the companion matrix
-//! (faer). The shift `α0` (0 unless the leading coefficient is too small) keeps `t = ∞`,
+//! (nalgebra's real Schur form). The shift `α0` (0 unless the leading coefficient is too small) keeps `t = ∞`,
 //! i.e. `α = α0 + π`, away from every root, so no root can hide at infinity.
 //! Each real root is polished by Newton on η and kept only if `|η|∞ ≤ 1e-12`.
 
-use faer::Mat;
-use nalgebra::{Vector3, Vector4};
+use nalgebra::{DMatrix, Vector3, Vector4};
 
 use crate::closure::{PassiveSolver, eta, j_eta_theta, singularity_s};
 use crate::{Configuration, GeometryError, Manipulator, Trig, WorkingMode};
@@ -26,6 +25,9 @@ pub const FK_ACCEPT_RESIDUAL_M: f64 = 1e-12;
 pub const FK_DEDUPE_RAD: f64 = 1e-7;
 /// Eigenvalues with `|Im t| ≤ this·(1 + |t|)` are tried as real roots (Newton decides).
 pub const FK_IMAG_TOL: f64 = 1e-3;
+/// QR iterations allowed for the companion matrix's Schur form before
+/// [`GeometryError::EigenFailed`].
+const SCHUR_MAX_ITERATIONS: usize = 1000;
 
 /// One assembly mode found by [`forward_kinematics_all`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -160,7 +162,7 @@ fn real_roots(c: &[f64]) -> Result<Vec<f64>, GeometryError> {
         return Ok(Vec::new());
     }
     let lead = c[n];
-    let comp = Mat::<f64>::from_fn(n, n, |i, j| {
+    let comp = DMatrix::<f64>::from_fn(n, n, |i, j| {
         if j == n - 1 {
             -c[i] / lead
         } else if i == j + 1 {
@@ -169,9 +171,11 @@ fn real_roots(c: &[f64]) -> Result<Vec<f64>, GeometryError> {
             0.0
         }
     });
-    let eig = comp
-        .eigenvalues()
-        .map_err(|_| GeometryError::EigenFailed { degree: n })?;
+    // Francis double-shift QR to the real Schur form; a matrix of at most 8×8 converges in a
+    // few dozen sweeps, so the bound only turns a pathological input into a typed error.
+    let eig = nalgebra::linalg::Schur::try_new(comp, f64::EPSILON, SCHUR_MAX_ITERATIONS)
+        .ok_or(GeometryError::EigenFailed { degree: n })?
+        .complex_eigenvalues();
     Ok(eig
         .iter()
         .filter(|z| z.im.abs() <= FK_IMAG_TOL * (1.0 + z.re.abs()))

@@ -57,6 +57,10 @@ pub struct RunData {
     pub status: RunStatus,
 }
 
+/// [`RunData::read_dir`] keeps at most about twice this many records (evenly strided), so that
+/// the figures and the animation of a run of any length read it in bounded memory.
+pub const READ_DIR_MAX_RECORDS: usize = 10_000;
+
 /// The CSV columns the figures read (a subset of `rrr3_sim::CSV_COLUMNS`).
 const NEEDED: [&str; 20] = [
     "t_s",
@@ -96,9 +100,33 @@ impl RunData {
     /// # Errors
     /// [`PlotError::MissingColumn`], [`PlotError::BadCsv`].
     pub fn records_from_csv(text: &str, file: &str) -> Result<Vec<Record>, PlotError> {
-        let mut lines = text.lines().enumerate();
+        Self::records_from_lines(text.lines().map(Ok), file, usize::MAX)
+    }
+
+    /// As [`RunData::records_from_csv`], reading line by line and keeping at most about
+    /// `2 · max_records + 1` evenly strided records (always the first and the last): a CSV of
+    /// any length is read in bounded memory.
+    ///
+    /// # Errors
+    /// [`PlotError::Io`], [`PlotError::MissingColumn`], [`PlotError::BadCsv`].
+    pub fn records_from_reader(
+        reader: impl std::io::BufRead,
+        file: &Path,
+        max_records: usize,
+    ) -> Result<Vec<Record>, PlotError> {
+        let name = file.display().to_string();
+        let lines = reader.lines().map(|l| l.map_err(PlotError::io(file)));
+        Self::records_from_lines(lines, &name, max_records)
+    }
+
+    fn records_from_lines<S: AsRef<str>>(
+        lines: impl Iterator<Item = Result<S, PlotError>>,
+        file: &str,
+        max_records: usize,
+    ) -> Result<Vec<Record>, PlotError> {
+        let mut lines = lines.enumerate();
         let header = match lines.next() {
-            Some((_, h)) => h,
+            Some((_, h)) => h?,
             None => {
                 return Err(PlotError::BadCsv {
                     file: file.to_string(),
@@ -107,6 +135,7 @@ impl RunData {
                 });
             }
         };
+        let header = header.as_ref();
         let names: Vec<&str> = header.split(',').map(str::trim).collect();
         let col = |name: &'static str| names.iter().position(|n| *n == name);
         let mut idx = [0usize; 20];
@@ -127,7 +156,13 @@ impl RunData {
         ];
         let mut out = Vec::new();
         let mut row = Vec::with_capacity(names.len());
+        // Decimation: keep every `stride`-th data row; when 2·max are kept, drop every other
+        // one and double the stride.
+        let max_records = max_records.max(1);
+        let (mut stride, mut n, mut last) = (1usize, 0usize, None);
         for (i, line) in lines {
+            let line = line?;
+            let line = line.as_ref();
             if line.trim().is_empty() {
                 continue;
             }
@@ -153,7 +188,7 @@ impl RunData {
             }
             let v = |k: usize| row[idx[k]];
             let opt = |c: Option<usize>| c.map_or(0.0, |c| row[c]);
-            out.push(Record {
+            let rec = Record {
                 t_s: v(0),
                 config: Configuration {
                     theta: [v(1), v(2), v(3)].into(),
@@ -171,20 +206,40 @@ impl RunData {
                 loop_residual_m: opt(resid),
                 kinetic_energy_j: opt(ke),
                 work_j: 0.0,
-            });
+            };
+            if n % stride == 0 {
+                out.push(rec);
+                last = None;
+                if out.len() >= 2 * max_records && max_records < usize::MAX / 2 {
+                    let mut k = 0;
+                    out.retain(|_| {
+                        k += 1;
+                        (k - 1) % 2 == 0
+                    });
+                    stride *= 2;
+                    // The row just kept sat at an odd place and went: it is the last so far.
+                    last = Some(rec);
+                }
+            } else {
+                last = Some(rec);
+            }
+            n += 1;
         }
+        out.extend(last);
         Ok(out)
     }
 
-    /// Reads a run directory written by `rrr3 run`: `timeseries.csv`, and the status from
-    /// `summary.json` when it is there (otherwise the run is taken as completed).
+    /// Reads a run directory written by `rrr3 run`: `timeseries.csv`, decimated to at most
+    /// about `2 ·` [`READ_DIR_MAX_RECORDS`] records, and the status from `summary.json` when
+    /// it is there (otherwise the run is taken as completed).
     ///
     /// # Errors
     /// [`PlotError::Io`], [`PlotError::BadCsv`], [`PlotError::MissingColumn`].
     pub fn read_dir(dir: &Path) -> Result<Self, PlotError> {
         let csv = dir.join("timeseries.csv");
-        let text = std::fs::read_to_string(&csv).map_err(PlotError::io(&csv))?;
-        let records = Self::records_from_csv(&text, &csv.display().to_string())?;
+        let f = std::fs::File::open(&csv).map_err(PlotError::io(&csv))?;
+        let records =
+            Self::records_from_reader(std::io::BufReader::new(f), &csv, READ_DIR_MAX_RECORDS)?;
         let status = std::fs::read_to_string(dir.join("summary.json"))
             .ok()
             .and_then(|s| serde_json::from_str::<serde_json::Value>(&s).ok())

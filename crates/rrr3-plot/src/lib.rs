@@ -48,7 +48,7 @@ pub use animate::{AnimationInfo, AnimationOptions, write_animation};
 pub use atlas_fig::{
     AtlasOptions, write_atlas_modes, write_atlas_path, write_atlas_xy, write_corridor_figure,
 };
-pub use data::{RunData, RunStatus};
+pub use data::{READ_DIR_MAX_RECORDS, RunData, RunStatus};
 pub use error::PlotError;
 pub use figures::{PAPER_SNAPSHOTS, RunContext, RunFigureOptions, Snapshots, write_run_figures};
 pub use render::{FigureFile, Formats};
