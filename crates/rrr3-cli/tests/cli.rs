@@ -322,9 +322,9 @@ fn init_then_run_writes_the_documented_files() {
         columns, CSV_COLUMNS,
         "header: exactly the columns, in order"
     );
-    // RK4 at 1e-4 s for 0.05 s: t = 0 and 500 steps.
-    assert_eq!(rows.len(), 501);
-    assert!((rows[500][0] - 0.05).abs() < 1e-12);
+    // RK4 at 1e-4 s for 0.05 s, written on the 1 ms output grid: t = 0 and 50 rows.
+    assert_eq!(rows.len(), 51);
+    assert!((rows[50][0] - 0.05).abs() < 1e-12);
 
     let v = read_summary(&out_dir);
     assert_eq!(v["status"], "completed");
@@ -366,10 +366,12 @@ fn a_failed_run_exits_non_zero_and_still_writes_both_files() {
         "t_end = {t_end}"
     );
     let (_, rows) = read_timeseries(dir.path());
+    // The 1 ms output grid up to the stop, and the last step reached.
+    let off_grid = usize::from((t_end / 1e-3 - (t_end / 1e-3).round()).abs() > 1e-6);
     assert_eq!(
         rows.len(),
-        (t_end / 1e-4).round() as usize + 1,
-        "every step up to the stop"
+        (t_end / 1e-3).floor() as usize + 1 + off_grid,
+        "the grid up to the stop"
     );
     // The CSV writes 12 significant digits, the JSON the shortest round-trip form.
     assert!((rows.last().expect("rows")[0] - t_end).abs() <= 1e-12);

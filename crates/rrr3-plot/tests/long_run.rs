@@ -34,7 +34,10 @@ fn read_dir_decimates_a_long_csv_and_keeps_both_ends() {
     }
     // The values are those written.
     let k = (back.records[n / 2].t_s / 1e-4).round() as usize;
-    assert_eq!(back.records[n / 2].config.alpha, run.records[k].config.alpha);
+    assert_eq!(
+        back.records[n / 2].config.alpha,
+        run.records[k].config.alpha
+    );
 
     // A short CSV is read whole.
     let text = {
