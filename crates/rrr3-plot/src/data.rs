@@ -210,7 +210,7 @@ impl RunData {
             if n % stride == 0 {
                 out.push(rec);
                 last = None;
-                if out.len() >= 2 * max_records && max_records < usize::MAX / 2 {
+                if max_records < usize::MAX / 2 && out.len() >= 2 * max_records {
                     let mut k = 0;
                     out.retain(|_| {
                         k += 1;
