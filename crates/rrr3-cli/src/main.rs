@@ -793,7 +793,10 @@ fn run_to_files(
     std::fs::write(dir.join("scenario.toml"), sc.to_toml()?)
         .with_context(|| format!("writing {}", dir.join("scenario.toml").display()))?;
     let mut csv = CsvWriter::create(&dir.join("timeseries.csv"))?;
-    // Shortens the closure's lifetime to this call's (`&mut dyn` is invariant in it).
+    #[allow(
+        clippy::needless_match,
+        reason = "the match re-borrows: it shortens the closure's lifetime to this call's, which `&mut dyn` (invariant in it) does not do by itself"
+    )]
     let progress: Option<&mut dyn FnMut(f64)> = match progress {
         Some(p) => Some(p),
         None => None,

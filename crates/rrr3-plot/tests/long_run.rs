@@ -22,7 +22,7 @@ fn read_dir_decimates_a_long_csv_and_keeps_both_ends() {
 
     let n = back.records.len();
     assert!(
-        n <= 2 * READ_DIR_MAX_RECORDS + 1 && n >= READ_DIR_MAX_RECORDS / 2,
+        (READ_DIR_MAX_RECORDS / 2..=2 * READ_DIR_MAX_RECORDS + 1).contains(&n),
         "{n} records read"
     );
     assert_eq!(back.records[0].t_s, 0.0);

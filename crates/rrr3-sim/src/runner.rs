@@ -412,12 +412,10 @@ impl<'a> Recorder<'a> {
             KeepRecords::AtMost(m) => expected.div_ceil(m.max(2)).max(1),
             KeepRecords::None => 0,
         };
-        let reserve = if keep_stride == 0 {
-            0
-        } else {
-            // Bounded: a long run with `All` grows the vector as it goes.
-            (expected / keep_stride + 2).min(1 << 16)
-        };
+        // Bounded: a long run with `All` grows the vector as it goes.
+        let reserve = expected
+            .checked_div(keep_stride)
+            .map_or(0, |n| (n + 2).min(1 << 16));
         Self {
             sink,
             keep_stride,
@@ -891,14 +889,12 @@ impl Simulation {
             None => &mut no_progress,
         };
         let interrupted = || interrupt.is_some_and(|f| f.load(Ordering::Relaxed));
-        let expected = (self.settings.duration_s / self.output_step_s()).ceil() as usize + 2;
+        // Saturating: a float-to-int cast saturates, and the sum must not overflow.
+        let expected =
+            ((self.settings.duration_s / self.output_step_s()).ceil() as usize).saturating_add(2);
         let mut rec = Recorder::new(sink, keep, expected);
         let mut steps = (0, 0, 0);
-        let stop = self.run_into(&mut rec, &mut steps, progress, &interrupted);
-        let stop = match stop {
-            Ok(s) => s,
-            Err(e) => return Err(e),
-        };
+        let stop = self.run_into(&mut rec, &mut steps, progress, &interrupted)?;
         rec.finish()?;
         let (steps, rejected_steps, evaluations) = steps;
         Ok(RunResult {
