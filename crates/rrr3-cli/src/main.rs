@@ -1,6 +1,7 @@
-//! The `rrr3` command: `ik`, `fk`, `run`, `init`, `atlas`, `animate`.
+//! The `rrr3` command: `ik`, `fk`, `run`, `init`, `atlas`, `animate`, `sweep`, `corridor`.
 
 mod corridor;
+mod sweep;
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -82,9 +83,10 @@ enum Command {
     Atlas(AtlasArgs),
     /// Animate a run as a GIF: legs, platform, path, trace and the moving S = 0 curve.
     Animate(AnimateArgs),
-    /// Run a scenario over a range of one parameter (k, kp, null-space damping, control
-    /// rate, plant mass mismatch) on all cores, and tabulate where it works.
-    Sweep(SweepArgs),
+    /// Run a scenario over a grid of values of any scenario keys (`--set KEY=VALUES`,
+    /// repeatable) on all cores, or one shard of it, and tabulate where it works; `--out`
+    /// writes sweep.csv, sweep.json and the figures; `rrr3 sweep merge` joins shards.
+    Sweep(sweep::SweepArgs),
     /// The orientation corridor: whether any orientation profile takes the scenario's path
     /// through without meeting S = 0, with what margin, and where it is tightest (exit 0 if
     /// a corridor exists, 1 if none does).
@@ -98,115 +100,6 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
-}
-
-#[derive(clap::Args)]
-struct SweepArgs {
-    /// The parameter: `k_nm` (or `k`), `kp`, `null_damping_per_s`, `control_rate_hz`,
-    /// `platform_mass_scale`, `link_mass_scale` (or the dotted scenario key).
-    #[arg(long)]
-    param: String,
-    /// Values `FROM:TO:STEP` or a list `V1,V2,...`.
-    #[arg(long, allow_hyphen_values = true)]
-    values: String,
-    /// Scenario file (TOML); default: the paper's scenario.
-    #[arg(long)]
-    config: Option<PathBuf>,
-    /// Null-space damping for every run, 1/s (overrides the file).
-    #[arg(long, allow_hyphen_values = true)]
-    null_damping: Option<f64>,
-    /// Also write the table as JSON here.
-    #[arg(long)]
-    json: Option<PathBuf>,
-}
-
-fn parse_values(text: &str) -> Result<Vec<f64>> {
-    let num = |p: &str| -> Result<f64> {
-        let v: f64 = p
-            .trim()
-            .parse()
-            .map_err(|_| anyhow!("--values: {p:?} is not a number"))?;
-        if v.is_finite() {
-            Ok(v)
-        } else {
-            bail!("--values: {p:?} is not finite")
-        }
-    };
-    if text.contains(':') {
-        let parts: Vec<&str> = text.split(':').collect();
-        let [a, b, st] = parts.as_slice() else {
-            bail!("--values: expected FROM:TO:STEP, got {text:?}");
-        };
-        let (a, b, st) = (num(a)?, num(b)?, num(st)?);
-        if !(st > 0.0) || b < a {
-            bail!("--values: need FROM <= TO and STEP > 0, got {text:?}");
-        }
-        let n = ((b - a) / st + 1e-9).floor() as usize;
-        if n > 10_000 {
-            bail!("--values: {} points is too many (at most 10000)", n + 1);
-        }
-        Ok((0..=n).map(|i| a + st * i as f64).collect())
-    } else {
-        text.split(',').map(num).collect()
-    }
-}
-
-fn cmd_sweep(a: &SweepArgs) -> Result<()> {
-    let param = rrr3_sim::SweepParam::parse(&a.param).ok_or_else(|| {
-        anyhow!(
-            "--param: unknown parameter {:?} (k_nm, kp, null_damping_per_s, control_rate_hz, platform_mass_scale, link_mass_scale)",
-            a.param
-        )
-    })?;
-    let values = parse_values(&a.values)?;
-    let (mut sc, base) = load_scenario(a.config.as_deref())?;
-    if let Some(d) = a.null_damping {
-        sc.controller.null_damping_per_s = Some(d);
-    }
-    sc.validate()?;
-    eprintln!(
-        "rrr3: sweeping {} over {} value(s) of scenario {:?}",
-        param.key(),
-        values.len(),
-        sc.name
-    );
-    let pts = rrr3_sim::sweep(&sc, &base, param, &values)?;
-    println!(
-        "{:>12} {:>20} {:>8} {:>10} {:>9} {:>9} {:>10} {:>10}",
-        param.key().rsplit('.').next().unwrap_or(""),
-        "outcome",
-        "t_end s",
-        "min |S|",
-        "α min °",
-        "α max °",
-        "max|τ| N·m",
-        "max|e| m"
-    );
-    for p in &pts {
-        let s = &p.summary;
-        println!(
-            "{:>12.4} {:>20} {:>8.3} {:>10.3e} {:>9.1} {:>9.1} {:>10.3} {:>10.2e}",
-            p.value,
-            s.stop_reason,
-            s.t_end_s,
-            s.s_min_abs,
-            s.alpha_min_rad.to_degrees(),
-            s.alpha_max_rad.to_degrees(),
-            p.tau_max_abs_nm,
-            s.e_max_m
-        );
-    }
-    let ok = pts
-        .iter()
-        .filter(|p| p.summary.status == "completed")
-        .count();
-    eprintln!("rrr3: {ok} of {} runs completed", pts.len());
-    if let Some(path) = &a.json {
-        let v = json!({ "param": param.key(), "points": pts });
-        std::fs::write(path, serde_json::to_string_pretty(&v)? + "\n")
-            .with_context(|| format!("writing {}", path.display()))?;
-    }
-    Ok(())
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -1026,7 +919,7 @@ fn main() -> ExitCode {
         Command::Run(a) => cmd_run(a),
         Command::Atlas(a) => cmd_atlas(a).map(|()| ExitCode::SUCCESS),
         Command::Animate(a) => cmd_animate(a).map(|()| ExitCode::SUCCESS),
-        Command::Sweep(a) => cmd_sweep(a).map(|()| ExitCode::SUCCESS),
+        Command::Sweep(a) => sweep::cmd_sweep(a).map(|()| ExitCode::SUCCESS),
         Command::Corridor(a) => corridor::cmd_corridor(a),
         Command::Init { file, force } => cmd_init(file, *force).map(|()| ExitCode::SUCCESS),
     };

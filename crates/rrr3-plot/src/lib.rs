@@ -57,3 +57,5 @@ pub use rrr3_analysis::Region;
 
 mod matrix;
 pub use matrix::{CellOutcome, ColumnGroup, SuccessMatrix, write_success_matrix};
+mod sweep_fig;
+pub use sweep_fig::{SweepAxis, SweepCell, SweepFigure, write_sweep_figures};

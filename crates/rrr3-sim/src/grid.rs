@@ -275,6 +275,24 @@ pub fn run_grid(
     shard: Shard,
     threads: usize,
 ) -> Result<Vec<GridRow>, SimError> {
+    run_grid_with_progress(base, base_dir, grid, shard, threads, &|_, _| {})
+}
+
+/// As [`run_grid`], calling `on_done(index, &summary)` from the worker thread as each run
+/// finishes (in completion order, not grid order; `index` is the point's index in the whole
+/// grid). It is called once per point, after every point's scenario was built; a progress
+/// bar is the intended use, so it should be cheap.
+///
+/// # Errors
+/// As [`run_grid`].
+pub fn run_grid_with_progress(
+    base: &Scenario,
+    base_dir: &Path,
+    grid: &Grid,
+    shard: Shard,
+    threads: usize,
+    on_done: &(dyn Fn(usize, &Summary) + Sync),
+) -> Result<Vec<GridRow>, SimError> {
     let range = grid.shard_range(shard);
     let sims = range
         .clone()
@@ -295,6 +313,7 @@ pub fn run_grid(
                     let k = next.fetch_add(1, Ordering::Relaxed);
                     let Some(sim) = sims.get(k) else { break };
                     let summary = Summary::of(&sim.run());
+                    on_done(range.start + k, &summary);
                     // A poisoned lock means another worker panicked (a bug); its panic is
                     // re-raised by the scope, so the rows here are never returned.
                     if let Ok(mut d) = done.lock() {

@@ -32,7 +32,7 @@ mod scenario;
 mod sweep;
 
 pub use error::SimError;
-pub use grid::{Grid, GridAxis, GridRow, MAX_GRID_POINTS, Shard, run_grid};
+pub use grid::{Grid, GridAxis, GridRow, MAX_GRID_POINTS, Shard, run_grid, run_grid_with_progress};
 pub use output::summary_json;
 pub use output::{CSV_COLUMNS, Summary, record_row, write_csv, write_summary};
 pub use runner::{
