@@ -306,3 +306,73 @@ fn atlas_figures_and_a_small_animation_are_valid_files() {
         Err(PlotError::OutOfRange { .. })
     ));
 }
+
+#[test]
+fn sweep_figures_for_one_and_two_keys_and_a_typed_error_for_ragged_data() {
+    use rrr3_plot::{SweepAxis, SweepCell, SweepFigure, write_sweep_figures};
+    let dir = scratch("sweep");
+    let cell = |i: usize| SweepCell {
+        completed: i % 3 != 0,
+        stop_reason: if i % 3 == 0 {
+            "singularity"
+        } else {
+            "completed"
+        }
+        .into(),
+        s_min_abs: Some(0.1 * i as f64),
+        tau_max_abs_nm: Some(1.0 + i as f64),
+    };
+    let k = SweepAxis {
+        key: "controller.k_nm".into(),
+        labels: (0..5).map(|i| (100 + 5 * i).to_string()).collect(),
+        numbers: Some((0..5).map(|i| 100.0 + 5.0 * i as f64).collect()),
+    };
+    let kinds = SweepAxis {
+        key: "controller.kind".into(),
+        labels: vec!["paper".into(), "servo".into()],
+        numbers: None,
+    };
+    let one = SweepFigure {
+        title: "sweep of k".into(),
+        axes: vec![k.clone()],
+        cells: (0..5).map(cell).collect(),
+    };
+    let figs = write_sweep_figures(&dir, &one, Formats::BOTH).unwrap();
+    assert_eq!(figs.len(), 1);
+    let svg = check_files(&figs[0]);
+    assert!(svg.contains("controller.k_nm"));
+    let two = SweepFigure {
+        title: "sweep of k × kind".into(),
+        axes: vec![k.clone(), kinds.clone()],
+        cells: (0..10).map(cell).collect(),
+    };
+    let figs = write_sweep_figures(&dir, &two, Formats::BOTH).unwrap();
+    let svg = check_files(&figs[0]);
+    assert!(svg.contains("servo") && svg.contains("type-II singularity"));
+    // Categorical 1-D axes draw too.
+    let cat = SweepFigure {
+        title: "kinds".into(),
+        axes: vec![kinds.clone()],
+        cells: (0..2).map(cell).collect(),
+    };
+    check_files(&write_sweep_figures(&dir, &cat, Formats::BOTH).unwrap()[0]);
+    // Three keys: no figure. Cells that do not match the axes: a typed error.
+    let three = SweepFigure {
+        axes: vec![k.clone(), kinds.clone(), kinds.clone()],
+        cells: (0..20).map(cell).collect(),
+        ..two.clone()
+    };
+    assert!(
+        write_sweep_figures(&dir, &three, Formats::BOTH)
+            .unwrap()
+            .is_empty()
+    );
+    let ragged = SweepFigure {
+        cells: (0..9).map(cell).collect(),
+        ..two
+    };
+    assert!(matches!(
+        write_sweep_figures(&dir, &ragged, Formats::BOTH),
+        Err(PlotError::OutOfRange { .. })
+    ));
+}

@@ -413,6 +413,24 @@ mod tests {
     }
 
     #[test]
+    fn progress_is_reported_once_per_point_of_the_shard() {
+        let mut sc = Scenario::paper();
+        sc.run.duration_s = 0.002;
+        let g = grid();
+        let shard = Shard::new(1, 3).unwrap();
+        let seen = Mutex::new(Vec::new());
+        let rows = run_grid_with_progress(&sc, Path::new("."), &g, shard, 2, &|i, s| {
+            seen.lock().unwrap().push((i, s.status));
+        })
+        .unwrap();
+        let mut seen = seen.into_inner().unwrap();
+        seen.sort_unstable();
+        let want: Vec<(usize, &str)> = rows.iter().map(|r| (r.index, r.summary.status)).collect();
+        assert_eq!(seen, want);
+        assert_eq!(rows.len(), g.shard_range(shard).len());
+    }
+
+    #[test]
     fn sharded_rows_concatenate_to_the_whole_grid() {
         let mut sc = Scenario::paper();
         sc.run.duration_s = 0.003;
