@@ -11,7 +11,11 @@
 //!   replica against the runner: one step from the paper's start gives the runner's record.
 //! - `paper_scenario`: the whole 2.5 s paper run at dt = 1e-4 s (25 000 steps, 100 000
 //!   evaluations, every step recorded) with [`Simulation::run`], the scenario built once.
+//! - `sweep_100`: the issue-13 sweep target, 100 paper runs at dt = 1e-3 s
+//!   (`controller.k_nm` = 0, 10, …, 990) with [`run_grid`] on all cores, no files: each
+//!   iteration sets the keys, builds the 100 simulations and runs them with work stealing.
 //!
+//! [`run_grid`]: rrr3::sim::run_grid
 //! [`Model::evaluate_from`]: rrr3::dynamics::Model::evaluate_from
 //! [`Controller::compute`]: rrr3::control::Controller::compute
 //! [`Reduced::forward`]: rrr3::dynamics::Reduced::forward
@@ -24,7 +28,9 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector3;
 use rrr3::control::ControlInput;
 use rrr3::dynamics::StepEval;
-use rrr3::sim::{Integrator, Scenario, Simulation, State, StopReason};
+use rrr3::sim::{
+    Grid, GridAxis, Integrator, Scenario, Shard, Simulation, State, StopReason, run_grid,
+};
 use rrr3::velocity::Kinematics;
 
 /// Time of the paper run at which the step is measured, seconds.
@@ -153,6 +159,28 @@ fn sim_benches(c: &mut Criterion) {
             let r = black_box(&sim).run();
             assert_eq!(r.stop, StopReason::Completed);
             r
+        })
+    });
+    // 100 runs of ≤ 2 500 steps each: ~0.3–0.5 s per iteration on 2 cores.
+    let k: Vec<f64> = (0..100).map(|i| 10.0 * i as f64).collect();
+    let grid = Grid::new(vec![
+        GridAxis::floats("controller.k_nm", &k),
+        GridAxis::floats("integrator.dt_s", &[1e-3]),
+    ])
+    .expect("a valid grid");
+    let base = Scenario::paper();
+    let rows = run_grid(&base, Path::new("."), &grid, Shard::ALL, 0).expect("runs");
+    assert_eq!(rows.len(), 100);
+    g.bench_function("sweep_100", |b| {
+        b.iter(|| {
+            run_grid(
+                black_box(&base),
+                Path::new("."),
+                black_box(&grid),
+                Shard::ALL,
+                0,
+            )
+            .expect("runs")
         })
     });
     g.finish();

@@ -9,7 +9,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use crate::{Scenario, SimError, Summary};
+use crate::{Grid, GridAxis, Scenario, Shard, SimError, Summary, run_grid};
 
 /// The parameter a sweep varies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -59,17 +59,6 @@ impl SweepParam {
                 || (text == "k" && *p == SweepParam::KNm)
         })
     }
-
-    fn apply(self, sc: &mut Scenario, v: f64) {
-        match self {
-            SweepParam::KNm => sc.controller.k_nm = v,
-            SweepParam::Kp => sc.controller.kp = v,
-            SweepParam::NullDamping => sc.controller.null_damping_per_s = Some(v),
-            SweepParam::ControlRateHz => sc.run.control_rate_hz = v,
-            SweepParam::PlatformMassScale => sc.plant.platform_mass_scale = v,
-            SweepParam::LinkMassScale => sc.plant.link_mass_scale = v,
-        }
-    }
 }
 
 /// One point of a sweep.
@@ -83,8 +72,10 @@ pub struct SweepPoint {
     pub tau_max_abs_nm: f64,
 }
 
-/// Runs `base` once per value of `param`, on all cores. Runs that cannot start (e.g. an
-/// out-of-range value) are errors; runs that stop early are results.
+/// Runs `base` once per value of `param`, on all cores: the one-key case of [`run_grid`]
+/// (each value set through the scenario parser, threads taking the next run as they finish
+/// one). Runs that cannot start (e.g. an out-of-range value) are errors; runs that stop early
+/// are results.
 ///
 /// # Errors
 /// The first set-up error ([`SimError`]) met.
@@ -94,36 +85,17 @@ pub fn sweep(
     param: SweepParam,
     values: &[f64],
 ) -> Result<Vec<SweepPoint>, SimError> {
-    let sims = values
-        .iter()
-        .map(|&v| {
-            let mut sc = base.clone();
-            param.apply(&mut sc, v);
-            sc.build(base_dir).map(|sim| (v, sim))
+    if values.is_empty() {
+        return Ok(Vec::new());
+    }
+    let grid = Grid::new(vec![GridAxis::floats(param.key(), values)])?;
+    Ok(run_grid(base, base_dir, &grid, Shard::ALL, 0)?
+        .into_iter()
+        .zip(values)
+        .map(|(row, &value)| SweepPoint {
+            value,
+            summary: row.summary,
+            tau_max_abs_nm: row.tau_max_abs_nm,
         })
-        .collect::<Result<Vec<_>, _>>()?;
-    let threads = std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .max(1);
-    let mut out: Vec<Option<SweepPoint>> = vec![None; sims.len()];
-    let chunk = sims.len().div_ceil(threads).max(1);
-    std::thread::scope(|scope| {
-        for (sims, slots) in sims.chunks(chunk).zip(out.chunks_mut(chunk)) {
-            scope.spawn(move || {
-                for ((v, sim), slot) in sims.iter().zip(slots.iter_mut()) {
-                    let run = sim.run();
-                    let summary = Summary::of(&run);
-                    let tau_max_abs_nm = (0..3)
-                        .map(|j| summary.tau_min_nm[j].abs().max(summary.tau_max_nm[j].abs()))
-                        .fold(0.0, f64::max);
-                    *slot = Some(SweepPoint {
-                        value: *v,
-                        summary,
-                        tau_max_abs_nm,
-                    });
-                }
-            });
-        }
-    });
-    Ok(out.into_iter().flatten().collect())
+        .collect())
 }
