@@ -108,6 +108,9 @@ fn ramp(q: f64) -> RGBColor {
     })
 }
 
+/// What a panel of the 1-D figure plots of a cell.
+type Metric = fn(&SweepCell) -> Option<f64>;
+
 struct Line1d<'a> {
     f: &'a SweepFigure,
 }
@@ -167,13 +170,12 @@ impl Painter for Line1d<'_> {
         } else {
             10
         };
-        let series: [(&str, Box<dyn Fn(&SweepCell) -> Option<f64>>); 3] = [
-            (
-                "outcome (1: completed)",
-                Box::new(|c: &SweepCell| Some(if c.completed { 1.0 } else { 0.0 })),
-            ),
-            ("min |S|", Box::new(|c: &SweepCell| c.s_min_abs)),
-            ("max |τ| (N·m)", Box::new(|c: &SweepCell| c.tau_max_abs_nm)),
+        let series: [(&str, Metric); 3] = [
+            ("outcome (1: completed)", |c| {
+                Some(if c.completed { 1.0 } else { 0.0 })
+            }),
+            ("min |S|", |c| c.s_min_abs),
+            ("max |τ| (N·m)", |c| c.tau_max_abs_nm),
         ];
         for (panel, (desc, value)) in panels.iter().zip(series.iter()) {
             let ys: Vec<Option<f64>> = self
