@@ -26,7 +26,8 @@ pub(crate) struct SweepArgs {
     action: Option<SweepAction>,
     /// A scenario key and its values, `KEY=FROM:TO:STEP`, `KEY=V1,V2,...` or strings
     /// (`manipulator.working_mode=+++,+-+`, `controller.kind=paper,servo`); repeat it for a
-    /// grid (the cartesian product, the last key varying fastest).
+    /// grid (the cartesian product, the last key varying fastest). Every value is checked
+    /// alone against the base scenario, then every point, before any run.
     #[arg(long = "set", value_name = "KEY=VALUES", allow_hyphen_values = true)]
     set: Vec<String>,
     /// Old form of `--set`: a parameter name (`k`, `kp`, `null_damping_per_s`, … or a
