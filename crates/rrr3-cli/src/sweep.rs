@@ -334,11 +334,9 @@ impl SweepFile {
         let path = dir.join("sweep.csv");
         std::fs::write(&path, self.csv()).with_context(|| format!("writing {}", path.display()))?;
         written.push(path);
-        if !no_plots {
-            if let Some(fig) = self.figure() {
-                for f in write_sweep_figures(dir, &fig, Formats::BOTH)? {
-                    written.extend(f.svg.into_iter().chain(f.png));
-                }
+        if !no_plots && let Some(fig) = self.figure() {
+            for f in write_sweep_figures(dir, &fig, Formats::BOTH)? {
+                written.extend(f.svg.into_iter().chain(f.png));
             }
         }
         Ok(written)

@@ -312,8 +312,8 @@ fn sweep_figures_for_one_and_two_keys_and_a_typed_error_for_ragged_data() {
     use rrr3_plot::{SweepAxis, SweepCell, SweepFigure, write_sweep_figures};
     let dir = scratch("sweep");
     let cell = |i: usize| SweepCell {
-        completed: i % 3 != 0,
-        stop_reason: if i % 3 == 0 {
+        completed: !i.is_multiple_of(3),
+        stop_reason: if i.is_multiple_of(3) {
             "singularity"
         } else {
             "completed"
