@@ -1,9 +1,10 @@
-//! The `rrr3` command: `ik`, `fk`, `run`, `init`, `atlas`, `animate`.
+//! The `rrr3` command: `ik`, `fk`, `run`, `init`, `atlas`, `animate`, `sweep`, `corridor`.
 
 // First: its `println!`/`eprintln!` shadow the standard ones in every module below.
 #[macro_use]
 mod out;
 mod corridor;
+mod sweep;
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -87,9 +88,10 @@ enum Command {
     Atlas(AtlasArgs),
     /// Animate a run as a GIF: legs, platform, path, trace and the moving S = 0 curve.
     Animate(AnimateArgs),
-    /// Run a scenario over a range of one parameter (k, kp, null-space damping, control
-    /// rate, plant mass mismatch) on all cores, and tabulate where it works.
-    Sweep(SweepArgs),
+    /// Run a scenario over a grid of values of any scenario keys (`--set KEY=VALUES`,
+    /// repeatable) on all cores, or one shard of it, and tabulate where it works; `--out`
+    /// writes sweep.csv, sweep.json and the figures; `rrr3 sweep merge` joins shards.
+    Sweep(sweep::SweepArgs),
     /// The orientation corridor: whether any orientation profile takes the scenario's path
     /// through without meeting S = 0, with what margin, and where it is tightest (exit 0 if
     /// a corridor exists, 1 if none does).
@@ -105,131 +107,9 @@ enum Command {
     },
 }
 
-#[derive(clap::Args)]
-struct SweepArgs {
-    /// The parameter: `k_nm` (or `k`), `kp`, `null_damping_per_s`, `control_rate_hz`,
-    /// `platform_mass_scale`, `link_mass_scale` (or the dotted scenario key).
-    #[arg(long)]
-    param: String,
-    /// Values `FROM:TO:STEP` or a list `V1,V2,...`.
-    #[arg(long, allow_hyphen_values = true)]
-    values: String,
-    /// Scenario file (TOML); default: the paper's scenario.
-    #[arg(long)]
-    config: Option<PathBuf>,
-    /// Null-space damping for every run, 1/s (overrides the file).
-    #[arg(long, allow_hyphen_values = true)]
-    null_damping: Option<f64>,
-    /// Also write the table as JSON here.
-    #[arg(long)]
-    json: Option<PathBuf>,
-}
-
-fn parse_values(text: &str) -> Result<Vec<f64>> {
-    let num = |p: &str| -> Result<f64> {
-        let v: f64 = p
-            .trim()
-            .parse()
-            .map_err(|_| anyhow!("--values: {p:?} is not a number"))?;
-        if v.is_finite() {
-            Ok(v)
-        } else {
-            bail!("--values: {p:?} is not finite")
-        }
-    };
-    if text.contains(':') {
-        let parts: Vec<&str> = text.split(':').collect();
-        let [a, b, st] = parts.as_slice() else {
-            bail!("--values: expected FROM:TO:STEP, got {text:?}");
-        };
-        let (a, b, st) = (num(a)?, num(b)?, num(st)?);
-        if !(st > 0.0) || b < a {
-            bail!("--values: need FROM <= TO and STEP > 0, got {text:?}");
-        }
-        let n = ((b - a) / st + 1e-9).floor() as usize;
-        if n > 10_000 {
-            bail!("--values: {} points is too many (at most 10000)", n + 1);
-        }
-        Ok((0..=n).map(|i| a + st * i as f64).collect())
-    } else {
-        text.split(',').map(num).collect()
-    }
-}
-
-fn cmd_sweep(a: &SweepArgs) -> Result<ExitCode> {
-    let param = rrr3_sim::SweepParam::parse(&a.param).ok_or_else(|| {
-        anyhow!(
-            "--param: unknown parameter {:?} (k_nm, kp, null_damping_per_s, control_rate_hz, platform_mass_scale, link_mass_scale)",
-            a.param
-        )
-    })?;
-    let values = parse_values(&a.values)?;
-    let (mut sc, base) = load_scenario(a.config.as_deref())?;
-    if let Some(d) = a.null_damping {
-        sc.controller.null_damping_per_s = Some(d);
-    }
-    sc.validate()?;
-    eprintln!(
-        "rrr3: sweeping {} over {} value(s) of scenario {:?}",
-        param.key(),
-        values.len(),
-        sc.name
-    );
-    let stop = interrupt_flag()?;
-    let pts = rrr3_sim::sweep_with(&sc, &base, param, &values, Some(&stop))?;
-    let interrupted = stop.load(Ordering::Relaxed);
-    println!(
-        "{:>12} {:>20} {:>8} {:>10} {:>9} {:>9} {:>10} {:>10}",
-        param.key().rsplit('.').next().unwrap_or(""),
-        "outcome",
-        "t_end s",
-        "min |S|",
-        "α min °",
-        "α max °",
-        "max|τ| N·m",
-        "max|e| m"
-    );
-    for p in &pts {
-        let s = &p.summary;
-        println!(
-            "{:>12.4} {:>20} {:>8.3} {:>10.3e} {:>9.1} {:>9.1} {:>10.3} {:>10.2e}",
-            p.value,
-            s.stop_reason,
-            s.t_end_s,
-            s.s_min_abs,
-            s.alpha_min_rad.to_degrees(),
-            s.alpha_max_rad.to_degrees(),
-            p.tau_max_abs_nm,
-            s.e_max_m
-        );
-    }
-    let ok = pts
-        .iter()
-        .filter(|p| p.summary.status == "completed")
-        .count();
-    eprintln!("rrr3: {ok} of {} runs completed", pts.len());
-    if interrupted {
-        eprintln!(
-            "rrr3: interrupted: {} of {} values finished; the table holds those",
-            pts.len(),
-            values.len()
-        );
-    }
-    if let Some(path) = &a.json {
-        let v = json!({ "param": param.key(), "interrupted": interrupted, "points": pts });
-        std::fs::write(path, serde_json::to_string_pretty(&v)? + "\n")
-            .with_context(|| format!("writing {}", path.display()))?;
-    }
-    Ok(if interrupted {
-        exit_interrupted()
-    } else {
-        ExitCode::SUCCESS
-    })
-}
-
 /// Exit status of a command ended by a signal, as shells report it: 128 + the signal (130
 /// for Ctrl-C, 143 for SIGTERM).
-fn exit_interrupted() -> ExitCode {
+pub(crate) fn exit_interrupted() -> ExitCode {
     let sig = SIGNAL.load(Ordering::Relaxed);
     ExitCode::from(128 + u8::try_from(sig).unwrap_or(2).min(127))
 }
@@ -245,7 +125,7 @@ const FIGURE_RECORDS: usize = 20_000;
 /// The Ctrl-C / SIGTERM handlers of a long command (`run`, `sweep`): the first signal sets
 /// the flag, and the run stops at its next step, writes its files and says `interrupted`; a
 /// second one ends the process at once (status 130 for SIGINT, 143 for SIGTERM).
-fn interrupt_flag() -> Result<Arc<AtomicBool>> {
+pub(crate) fn interrupt_flag() -> Result<Arc<AtomicBool>> {
     use signal_hook::consts::{SIGINT, SIGTERM};
     let flag = Arc::new(AtomicBool::new(false));
     for (sig, code) in [(SIGINT, 130), (SIGTERM, 143)] {
@@ -1137,7 +1017,7 @@ fn main() -> ExitCode {
         Command::Run(a) => cmd_run(a),
         Command::Atlas(a) => cmd_atlas(a).map(|()| ExitCode::SUCCESS),
         Command::Animate(a) => cmd_animate(a).map(|()| ExitCode::SUCCESS),
-        Command::Sweep(a) => cmd_sweep(a),
+        Command::Sweep(a) => sweep::cmd_sweep(a),
         Command::Corridor(a) => corridor::cmd_corridor(a),
         Command::Init { file, force } => cmd_init(file, *force).map(|()| ExitCode::SUCCESS),
     };

@@ -260,11 +260,12 @@ fn an_interrupted_sweep_keeps_only_finished_rows() {
     assert_eq!(st.code(), Some(130), "exit {st:?}");
     let v: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_eq!(v["interrupted"], true);
-    let points = v["points"].as_array().unwrap();
-    assert!(points.len() <= 1, "the hour-long run cannot have finished");
-    for p in points {
-        assert_eq!(p["value"], 0.0);
-        assert_eq!(p["summary"]["status"], "failed", "{p}");
-        assert_eq!(p["summary"]["stop_reason"], "singularity", "{p}");
+    // The grid sweep's JSON: one flat row per finished run (the set key, then the summary).
+    let rows = v["rows"].as_array().unwrap();
+    assert!(rows.len() <= 1, "the hour-long run cannot have finished");
+    for p in rows {
+        assert_eq!(p["controller.k_nm"].as_f64(), Some(0.0), "{p}");
+        assert_eq!(p["status"], "failed", "{p}");
+        assert_eq!(p["stop_reason"], "singularity", "{p}");
     }
 }

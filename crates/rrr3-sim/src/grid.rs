@@ -275,6 +275,25 @@ pub fn run_grid(
     shard: Shard,
     threads: usize,
 ) -> Result<Vec<GridRow>, SimError> {
+    run_grid_with_progress(base, base_dir, grid, shard, threads, &|_, _| {}, None)
+}
+
+/// As [`run_grid`], calling `on_done(index, &summary)` from the worker thread as each run
+/// finishes (in completion order, not grid order; `index` is the point's index in the whole
+/// grid). It is called once per point, after every point's scenario was built; a progress
+/// bar is the intended use, so it should be cheap.
+///
+/// # Errors
+/// As [`run_grid`].
+pub fn run_grid_with_progress(
+    base: &Scenario,
+    base_dir: &Path,
+    grid: &Grid,
+    shard: Shard,
+    threads: usize,
+    on_done: &(dyn Fn(usize, &Summary) + Sync),
+    interrupt: Option<&std::sync::atomic::AtomicBool>,
+) -> Result<Vec<GridRow>, SimError> {
     let range = grid.shard_range(shard);
     let sims = range
         .clone()
@@ -292,9 +311,26 @@ pub fn run_grid(
         for _ in 0..threads {
             scope.spawn(|| {
                 loop {
+                    if interrupt.is_some_and(|f| f.load(Ordering::Relaxed)) {
+                        break;
+                    }
                     let k = next.fetch_add(1, Ordering::Relaxed);
                     let Some(sim) = sims.get(k) else { break };
-                    let summary = Summary::of(&sim.run());
+                    let opts = crate::RunOptions {
+                        keep: crate::KeepRecords::None,
+                        interrupt,
+                        ..crate::RunOptions::keep_all()
+                    };
+                    // No sink: nothing can fail.
+                    let Ok(run) = sim.run_with(opts) else {
+                        continue;
+                    };
+                    if matches!(run.stop, crate::StopReason::Interrupted { .. }) {
+                        // Cut off by the interrupt: not a row.
+                        break;
+                    }
+                    let summary = Summary::of(&run);
+                    on_done(range.start + k, &summary);
                     // A poisoned lock means another worker panicked (a bug); its panic is
                     // re-raised by the scope, so the rows here are never returned.
                     if let Ok(mut d) = done.lock() {
@@ -391,6 +427,24 @@ mod tests {
         let g = Grid::new(vec![GridAxis::floats("controller.kp", &[1000.0, -1.0])]).unwrap();
         let err = run_grid(&sc, Path::new("."), &g, Shard::ALL, 2).unwrap_err();
         assert!(err.to_string().contains("controller.kp"), "{err}");
+    }
+
+    #[test]
+    fn progress_is_reported_once_per_point_of_the_shard() {
+        let mut sc = Scenario::paper();
+        sc.run.duration_s = 0.002;
+        let g = grid();
+        let shard = Shard::new(1, 3).unwrap();
+        let seen = Mutex::new(Vec::new());
+        let rows = run_grid_with_progress(&sc, Path::new("."), &g, shard, 2, &|i, s| {
+            seen.lock().unwrap().push((i, s.status));
+        })
+        .unwrap();
+        let mut seen = seen.into_inner().unwrap();
+        seen.sort_unstable();
+        let want: Vec<(usize, &str)> = rows.iter().map(|r| (r.index, r.summary.status)).collect();
+        assert_eq!(seen, want);
+        assert_eq!(rows.len(), g.shard_range(shard).len());
     }
 
     #[test]

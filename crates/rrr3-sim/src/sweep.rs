@@ -7,11 +7,11 @@
 //! changes that.
 
 use std::path::Path;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 
 use serde::Serialize;
 
-use crate::{KeepRecords, RunOptions, Scenario, SimError, StopReason, Summary};
+use crate::{Grid, GridAxis, Scenario, Shard, SimError, Summary, run_grid_with_progress};
 
 /// The parameter a sweep varies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -61,17 +61,6 @@ impl SweepParam {
                 || (text == "k" && *p == SweepParam::KNm)
         })
     }
-
-    fn apply(self, sc: &mut Scenario, v: f64) {
-        match self {
-            SweepParam::KNm => sc.controller.k_nm = v,
-            SweepParam::Kp => sc.controller.kp = v,
-            SweepParam::NullDamping => sc.controller.null_damping_per_s = Some(v),
-            SweepParam::ControlRateHz => sc.run.control_rate_hz = v,
-            SweepParam::PlatformMassScale => sc.plant.platform_mass_scale = v,
-            SweepParam::LinkMassScale => sc.plant.link_mass_scale = v,
-        }
-    }
 }
 
 /// One point of a sweep.
@@ -85,8 +74,10 @@ pub struct SweepPoint {
     pub tau_max_abs_nm: f64,
 }
 
-/// Runs `base` once per value of `param`, on all cores. Runs that cannot start (e.g. an
-/// out-of-range value) are errors; runs that stop early are results.
+/// Runs `base` once per value of `param`, on all cores: the one-key case of [`run_grid`]
+/// (each value set through the scenario parser, threads taking the next run as they finish
+/// one). Runs that cannot start (e.g. an out-of-range value) are errors; runs that stop early
+/// are results.
 ///
 /// # Errors
 /// The first set-up error ([`SimError`]) met.
@@ -102,7 +93,8 @@ pub fn sweep(
 /// As [`sweep`], stoppable: once `interrupt` reads `true` the running runs stop and no new
 /// one starts. The result holds the runs that ended on their own (completed or failed), in
 /// the order of `values`; the interrupted and the unstarted ones are left out. No run keeps
-/// its records (only its summary), so memory does not grow with the runs' length.
+/// its records (only its summary), so memory does not grow with the runs' length. It is the
+/// one-key case of [`crate::run_grid`].
 ///
 /// # Errors
 /// The first set-up error ([`SimError`]) met.
@@ -113,50 +105,18 @@ pub fn sweep_with(
     values: &[f64],
     interrupt: Option<&AtomicBool>,
 ) -> Result<Vec<SweepPoint>, SimError> {
-    let sims = values
-        .iter()
-        .map(|&v| {
-            let mut sc = base.clone();
-            param.apply(&mut sc, v);
-            sc.build(base_dir).map(|sim| (v, sim))
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    let threads = std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .max(1);
-    let mut out: Vec<Option<SweepPoint>> = vec![None; sims.len()];
-    let chunk = sims.len().div_ceil(threads).max(1);
-    std::thread::scope(|scope| {
-        for (sims, slots) in sims.chunks(chunk).zip(out.chunks_mut(chunk)) {
-            scope.spawn(move || {
-                for ((v, sim), slot) in sims.iter().zip(slots.iter_mut()) {
-                    if interrupt.is_some_and(|f| f.load(Ordering::Relaxed)) {
-                        break;
-                    }
-                    let opts = RunOptions {
-                        keep: KeepRecords::None,
-                        interrupt,
-                        ..RunOptions::keep_all()
-                    };
-                    // No sink: nothing can fail.
-                    let Ok(run) = sim.run_with(opts) else {
-                        continue;
-                    };
-                    if matches!(run.stop, StopReason::Interrupted { .. }) {
-                        break;
-                    }
-                    let summary = Summary::of(&run);
-                    let tau_max_abs_nm = (0..3)
-                        .map(|j| summary.tau_min_nm[j].abs().max(summary.tau_max_nm[j].abs()))
-                        .fold(0.0, f64::max);
-                    *slot = Some(SweepPoint {
-                        value: *v,
-                        summary,
-                        tau_max_abs_nm,
-                    });
-                }
-            });
-        }
-    });
-    Ok(out.into_iter().flatten().collect())
+    if values.is_empty() {
+        return Ok(Vec::new());
+    }
+    let grid = Grid::new(vec![GridAxis::floats(param.key(), values)])?;
+    Ok(
+        run_grid_with_progress(base, base_dir, &grid, Shard::ALL, 0, &|_, _| {}, interrupt)?
+            .into_iter()
+            .map(|row| SweepPoint {
+                value: values[row.index],
+                summary: row.summary,
+                tau_max_abs_nm: row.tau_max_abs_nm,
+            })
+            .collect(),
+    )
 }
