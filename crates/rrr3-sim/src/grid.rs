@@ -436,9 +436,17 @@ mod tests {
         let g = grid();
         let shard = Shard::new(1, 3).unwrap();
         let seen = Mutex::new(Vec::new());
-        let rows = run_grid_with_progress(&sc, Path::new("."), &g, shard, 2, &|i, s| {
-            seen.lock().unwrap().push((i, s.status));
-        })
+        let rows = run_grid_with_progress(
+            &sc,
+            Path::new("."),
+            &g,
+            shard,
+            2,
+            &|i, s| {
+                seen.lock().unwrap().push((i, s.status));
+            },
+            None,
+        )
         .unwrap();
         let mut seen = seen.into_inner().unwrap();
         seen.sort_unstable();

@@ -445,7 +445,7 @@ impl<'a> Recorder<'a> {
             s.record(&r)?;
         }
         if self.keep_stride > 0 {
-            if self.written % self.keep_stride == 0 {
+            if self.written.is_multiple_of(self.keep_stride) {
                 self.records.push(r);
                 self.unkept = None;
             } else {
