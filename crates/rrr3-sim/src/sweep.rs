@@ -74,7 +74,7 @@ pub struct SweepPoint {
     pub tau_max_abs_nm: f64,
 }
 
-/// Runs `base` once per value of `param`, on all cores: the one-key case of [`run_grid`]
+/// Runs `base` once per value of `param`, on all cores: the one-key case of [`crate::run_grid`]
 /// (each value set through the scenario parser, threads taking the next run as they finish
 /// one). Runs that cannot start (e.g. an out-of-range value) are errors; runs that stop early
 /// are results.
