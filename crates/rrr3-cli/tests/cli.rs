@@ -2,9 +2,8 @@
 //! and files, negative numbers after flags, and bad input (exit code 2, one line on stderr,
 //! never a panic).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rrr3_geometry::{Manipulator, Pose, WorkingMode, inverse_kinematics};
 use rrr3_sim::{CSV_COLUMNS, Scenario};
@@ -50,28 +49,8 @@ fn vec_at(v: &Value, key: &str) -> Vec<f64> {
         .collect()
 }
 
-/// A directory under the system temp dir, unique per process and call, removed on drop.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(tag: &str) -> Self {
-        static COUNTER: AtomicUsize = AtomicUsize::new(0);
-        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-        let dir =
-            std::env::temp_dir().join(format!("rrr3-cli-test-{}-{tag}-{n}", std::process::id()));
-        std::fs::create_dir_all(&dir).expect("create temp dir");
-        Self(dir)
-    }
-    fn path(&self) -> &Path {
-        &self.0
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
+mod common;
+use common::TempDir;
 
 fn paper_ik() -> rrr3_geometry::Configuration {
     let pose = Pose {

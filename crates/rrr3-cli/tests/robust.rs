@@ -9,9 +9,8 @@
 //! Signals are sent with the system's `kill` command (the test only runs on Unix).
 
 use std::io::Read;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Command, ExitStatus, Stdio};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use rrr3_sim::CSV_COLUMNS;
@@ -22,28 +21,8 @@ use serde_json::Value;
 /// stops at its next step (microseconds); this only bounds a broken build's wait.
 const PATIENCE: Duration = Duration::from_secs(120);
 
-/// A directory under the system temp dir, unique per process and call, removed on drop.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(tag: &str) -> Self {
-        static COUNTER: AtomicUsize = AtomicUsize::new(0);
-        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-        let dir =
-            std::env::temp_dir().join(format!("rrr3-robust-test-{}-{tag}-{n}", std::process::id()));
-        std::fs::create_dir_all(&dir).expect("create temp dir");
-        Self(dir)
-    }
-    fn path(&self) -> &Path {
-        &self.0
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
+mod common;
+use common::TempDir;
 
 fn rrr3() -> Command {
     Command::new(env!("CARGO_BIN_EXE_rrr3"))
