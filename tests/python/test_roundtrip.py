@@ -296,7 +296,8 @@ def test_run_result_api():
     with pytest.raises(KeyError, match="alpha_rad"):
         r["alpha"]
     s = r.summary
-    assert s["status"] == "completed" and s["records"] == len(r) == 501
+    # 0.05 s on the default 1 ms output grid: t = 0 and 50 records after it.
+    assert s["status"] == "completed" and s["records"] == len(r) == 51
     assert s["scenario"]["controller"]["k_nm"] == 115.0
     assert r["t_s"][-1] == pytest.approx(0.05)
     d = r.to_dict()
