@@ -23,7 +23,7 @@ def main() -> None:
     args = ap.parse_args()
 
     paper = rrr3.Scenario.paper()
-    result = paper.run()  # 25 001 records; the GIL is released while it integrates
+    result = paper.run()  # 2 501 records (1 ms output grid); the GIL is released while it integrates
     baseline = paper.copy()
     baseline.set("controller.kind", "no-avoidance")
     base = baseline.run()  # stops at the type-II singularity: a result, not an exception
