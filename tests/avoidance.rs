@@ -47,6 +47,23 @@ fn evaluated(model: &Model, q: &Configuration, td: &Vector3<f64>) -> rrr3::dynam
         .expect("a regular state")
 }
 
+/// The controller's view of state `k` of [`states`] at time `t_s`.
+fn input<'a>(
+    model: &'a Model,
+    eval: &'a rrr3::dynamics::StepEval,
+    td: &'a Vector3<f64>,
+    k: usize,
+    t_s: f64,
+) -> ControlInput<'a> {
+    ControlInput {
+        model,
+        eval,
+        theta_dot: td,
+        reference: reference_point(k),
+        t_s,
+    }
+}
+
 fn reference_point(k: usize) -> RefPoint {
     let f = k as f64;
     RefPoint {
@@ -68,13 +85,7 @@ fn servo_imposes_its_alpha_acceleration_exactly_and_leaves_tracking_untouched() 
     };
     for (k, (q, td)) in states().into_iter().enumerate() {
         let eval = evaluated(&model, &q, &td);
-        let input = ControlInput {
-            model: &model,
-            eval: &eval,
-            theta_dot: &td,
-            reference: reference_point(k),
-            t_s: 0.0,
-        };
+        let input = input(&model, &eval, &td, k, 0.0);
         let out = servo.compute(&input).unwrap();
         let vel = &eval.vel;
         // The achieved α̈ = Jα·θ̈ + [J̇qθ·θ̇]α against the command, rebuilt here from the law.
@@ -121,15 +132,7 @@ fn servo_at_k_zero_freezes_the_orientation() {
     };
     for (k, (q, td)) in states().into_iter().enumerate() {
         let eval = evaluated(&model, &q, &td);
-        let out = servo
-            .compute(&ControlInput {
-                model: &model,
-                eval: &eval,
-                theta_dot: &td,
-                reference: reference_point(k),
-                t_s: 0.0,
-            })
-            .unwrap();
+        let out = servo.compute(&input(&model, &eval, &td, k, 0.0)).unwrap();
         let vel = &eval.vel;
         let a =
             (vel.kin.j_phi_theta.row(3) * out.theta_ddot)[0] + vel.rates.jdot_q_theta_theta_dot[6];
@@ -191,15 +194,7 @@ fn log_barrier_torque_is_the_gradient_of_log_det_by_finite_differences() {
     let opts = BranchOptions::default();
     for (k, (q, td)) in states().into_iter().enumerate() {
         let eval = evaluated(&model, &q, &td);
-        let out = barrier
-            .compute(&ControlInput {
-                model: &model,
-                eval: &eval,
-                theta_dot: &td,
-                reference: reference_point(k),
-                t_s: 0.0,
-            })
-            .unwrap();
+        let out = barrier.compute(&input(&model, &eval, &td, k, 0.0)).unwrap();
         let grad = out.tau_s / (k_nm * m.det_scale());
         // log|det Jηφ| along the constraint manifold, by central differences in θ.
         let logdet = |theta: &Vector3<f64>| {
@@ -238,15 +233,7 @@ fn planned_follows_its_plan_on_the_full_task() {
     for (k, (q, td)) in states().into_iter().enumerate() {
         let eval = evaluated(&model, &q, &td);
         let t = 0.137 * k as f64;
-        let out = ctl
-            .compute(&ControlInput {
-                model: &model,
-                eval: &eval,
-                theta_dot: &td,
-                reference: reference_point(k),
-                t_s: t,
-            })
-            .unwrap();
+        let out = ctl.compute(&input(&model, &eval, &td, k, t)).unwrap();
         let vel = &eval.vel;
         let j_alpha = vel.kin.j_phi_theta.row(3);
         let a = plan.at(t);

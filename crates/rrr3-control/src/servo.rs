@@ -2,7 +2,7 @@
 //! `|S|` on the fibre of the current centroid, with the tracking task untouched.
 
 use nalgebra::Vector3;
-use rrr3_geometry::{Manipulator, Pose, Trig, WorkingMode, closure, inverse_kinematics};
+use rrr3_geometry::{Manipulator, OrientationIk, WorkingMode, closure};
 
 use crate::controller::{Tracking, tracking_acceleration};
 use crate::{ControlError, ControlInput, ControlOutput, Controller, Gains};
@@ -32,18 +32,11 @@ pub fn nearest_ridge(
     n_scan: usize,
 ) -> Option<Ridge> {
     let h = std::f64::consts::TAU / n_scan.max(8) as f64;
+    // The workspace's IK kernel: the cos/sin of every angle straight from the pose, with no
+    // angles (and no sin_cos of them) in between.
     let f = |a: f64| -> Option<f64> {
-        let q = inverse_kinematics(
-            m,
-            &Pose {
-                x_m: xy[0],
-                y_m: xy[1],
-                alpha_rad: a,
-            },
-            mode,
-        )
-        .ok()?;
-        let s = closure::singularity_s(&Trig::new(&q));
+        let t = OrientationIk::new(m, mode, a).trig_at(xy[0], xy[1]).ok()?;
+        let s = closure::singularity_s(&t);
         (s * sign > 0.0).then_some(s.abs())
     };
     let f0 = f(alpha)?;
