@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use rrr3::sim::{ControllerKind, PotentialKind, RunResult, Scenario, Summary};
+use rrr3::sim::{ControllerKind, Outcome, PotentialKind, RunResult, Scenario, Summary};
 
 fn row(label: &str, run: &RunResult) -> String {
     let s = Summary::of(run);
@@ -15,7 +15,7 @@ fn row(label: &str, run: &RunResult) -> String {
         .join(" ");
     format!(
         "| {label} | {} | {:.4} | {:.3e} at {:.3} s | [{:.1}, {:.1}] | {tau} | {:.2e} | {:.1e} | {:.1e} |",
-        if s.status == "completed" {
+        if s.status == Outcome::Completed {
             "completed".to_string()
         } else {
             s.stop_detail.clone()

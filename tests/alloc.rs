@@ -164,3 +164,61 @@ fn fk_velocity_and_dynamics_steps_allocate_nothing() {
         "{count} heap allocations in {STEPS} steps of evaluate + forward + multipliers + evaluate_from"
     );
 }
+
+/// Steps that branch following must halve allocate nothing either: the refusal that triggers
+/// a halving ([`rrr3::geometry::GeometryError::BranchJump`], Copy fields only) is built and dropped without
+/// touching the heap.
+///
+/// The steps are made large (0.05 rad of θ per step) and the correction test strict
+/// (`max_correction_ratio = 1e-3`, `correction_floor_rad = 1e-9`), so that most full steps
+/// fail the correction test and are rescued by halving; the test asserts that halvings
+/// really happened, so it cannot pass vacuously.
+#[test]
+fn steps_that_halve_allocate_nothing() {
+    let (m, q0) = rrr3::reference::paper_start();
+    let model = Model::new(m);
+    let opts = BranchOptions {
+        max_correction_ratio: 1e-3,
+        correction_floor_rad: 1e-9,
+        ..BranchOptions::default()
+    };
+    let scale = PotentialScale::default();
+    let theta_dot = Vector3::from(THETA_RATE);
+    // θ per step: 0.05 rad on the largest joint (THETA_RATE·0.25 s).
+    let big_dt_s = 0.25;
+    black_box(
+        model
+            .evaluate(&q0, &q0.theta, &theta_dot, scale, &opts)
+            .expect("regular start"),
+    );
+    let steps = 8;
+    let (count, result) = allocations_in(|| {
+        let mut prev = q0;
+        let mut halvings = 0u32;
+        for n in 1..=steps {
+            let theta = q0.theta + theta_dot * (n as f64 * big_dt_s);
+            let ev = match model.evaluate(
+                black_box(&prev),
+                black_box(&theta),
+                &theta_dot,
+                scale,
+                &opts,
+            ) {
+                Ok(ev) => ev,
+                Err(e) => return Err((n, e)),
+            };
+            halvings += ev.fk.halvings;
+            prev = ev.config;
+        }
+        Ok(halvings)
+    });
+    let halvings = result.unwrap_or_else(|(n, e)| panic!("step {n}: {e}"));
+    assert!(
+        halvings >= steps as u32,
+        "only {halvings} halvings in {steps} steps: the test did not exercise halving"
+    );
+    assert_eq!(
+        count, 0,
+        "{count} heap allocations in {steps} steps that halved {halvings} times"
+    );
+}

@@ -29,7 +29,7 @@ use proptest::test_runner::FileFailurePersistence;
 use rrr3::dynamics::{DynamicsError, Matrix7, Model, StepEval, Vector7};
 use rrr3::geometry::closure::{self, loop_residual, singularity_s};
 use rrr3::geometry::{
-    BranchOptions, Configuration, GeometryError, Manipulator, Pose, PotentialScale, Trig,
+    BranchOptions, Configuration, GeometryError, Leg, Manipulator, Pose, PotentialScale, Trig,
     WorkingMode, follow_branch, inverse_kinematics,
 };
 use rrr3::velocity::{BodyId, Kinematics, VelocityError};
@@ -333,7 +333,8 @@ proptest! {
         let m = manip();
         let kin = Kinematics::new(&m, &q).unwrap();
         let rates = kin.rates(&m, &td);
-        let reds: Vec<_> = (0..3)
+        let reds: Vec<_> = Leg::ALL
+            .into_iter()
             .map(|leg| Model::with_platform_leg(m.clone(), leg).reduced(&kin, &rates))
             .collect();
         let mt_scale = reds[0].m_theta.amax();
@@ -356,7 +357,8 @@ proptest! {
         let m = manip();
         let kin = Kinematics::new(&m, &q).unwrap();
         let rates = kin.rates(&m, &td);
-        let sols: Vec<_> = (0..3)
+        let sols: Vec<_> = Leg::ALL
+            .into_iter()
             .map(|leg| {
                 let model = Model::with_platform_leg(m.clone(), leg);
                 check_multipliers(&model, &q, &td, &tau).map(|()| model.multipliers(&kin, &rates, &tau).unwrap())
@@ -525,7 +527,7 @@ fn check_multipliers(
         let body = model
             .bodies()
             .iter()
-            .find(|b| b.id == BodyId::Passive(i))
+            .find(|b| b.id == BodyId::Passive(Leg::ALL[i]))
             .unwrap();
         let c = body.centre.position(t);
         let a_c: Vector2<f64> = body.centre.jacobian(t) * qdd + body.centre.bias(t, &rates.q_dot);

@@ -16,9 +16,9 @@ use rrr3::geometry::closure::{
     self, centroid, ds_dphi, eta, j_eta_phi, j_eta_theta, loop_residual, singularity_s,
 };
 use rrr3::geometry::{
-    BranchOptions, Configuration, GeometryError, Manipulator, Pose, PotentialScale, REACH_SLACK_M,
-    TWO_PI_3, Trig, WorkingMode, follow_branch, forward_kinematics_all, inverse_kinematics,
-    wrap_angle,
+    BranchOptions, Configuration, GeometryError, Leg, Manipulator, Pose, PotentialScale,
+    REACH_SLACK_M, TWO_PI_3, Trig, WorkingMode, follow_branch, forward_kinematics_all,
+    inverse_kinematics, wrap_angle,
 };
 use rrr3::velocity::{BodyId, Kinematics, PointChain, S_THRESHOLD, VelocityError, VelocitySet};
 
@@ -418,18 +418,18 @@ fn check_point_jacobians_match_central_differences(
 ) -> Result<(), TestCaseError> {
     let m = Manipulator::paper();
     let bodies = [
-        BodyId::Active(0),
-        BodyId::Active(1),
-        BodyId::Active(2),
-        BodyId::Passive(0),
-        BodyId::Passive(1),
-        BodyId::Passive(2),
+        BodyId::Active(Leg::One),
+        BodyId::Active(Leg::Two),
+        BodyId::Active(Leg::Three),
+        BodyId::Passive(Leg::One),
+        BodyId::Passive(Leg::Two),
+        BodyId::Passive(Leg::Three),
         BodyId::Platform,
     ];
     let t = Trig::new(&q);
     let h = H_CLOSED_FORM;
     for (body, local) in bodies.into_iter().zip(&locals) {
-        let p = PointChain::new(&m, body, *local, through);
+        let p = PointChain::new(&m, body, *local, Leg::ALL[through]);
         let jac = p.jacobian(&t);
         let l_max = p.terms().iter().map(|c| c.length_m).fold(0.0, f64::max);
         let scale =
@@ -461,8 +461,9 @@ fn check_platform_points_agree_through_every_leg(
     let m = Manipulator::paper();
     let kin = Kinematics::new(&m, &q).unwrap();
     let jqt = kin.j_q_theta();
-    let chains: Vec<PointChain> = (0..3)
-        .map(|i| PointChain::new(&m, BodyId::Platform, local, i))
+    let chains: Vec<PointChain> = Leg::ALL
+        .into_iter()
+        .map(|l| PointChain::new(&m, BodyId::Platform, local, l))
         .collect();
     let pos: Vec<[f64; 2]> = chains.iter().map(|c| c.position(&kin.trig)).collect();
     let jpq: Vec<SMatrix<f64, 2, 7>> = chains.iter().map(|c| c.jacobian(&kin.trig)).collect();
@@ -494,7 +495,7 @@ fn check_platform_points_agree_through_every_leg(
     // The platform's own vertex p_i through leg i is `vertex_through_leg`.
     for i in 0..3 {
         let v = m.vertex(i);
-        let p = PointChain::new(&m, BodyId::Platform, v, i).position(&kin.trig);
+        let p = PointChain::new(&m, BodyId::Platform, v, Leg::ALL[i]).position(&kin.trig);
         let e = closure::vertex_through_leg(&m, &kin.trig, i);
         prop_assert!((p[0] - e[0]).abs() <= pos_tol && (p[1] - e[1]).abs() <= pos_tol);
     }
@@ -642,11 +643,11 @@ fn check_point_task_bias_matches_fd_along_motion(
         ("centroid", PointChain::centroid(&m)),
         (
             "passive point",
-            PointChain::new(&m, BodyId::Passive(leg), lp, 0),
+            PointChain::new(&m, BodyId::Passive(Leg::ALL[leg]), lp, Leg::One),
         ),
         (
             "active point",
-            PointChain::new(&m, BodyId::Active((leg + 1) % 3), la, 0),
+            PointChain::new(&m, BodyId::Active(Leg::ALL[(leg + 1) % 3]), la, Leg::One),
         ),
     ];
     for (name, p) in points {

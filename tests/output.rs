@@ -241,7 +241,7 @@ fn an_interrupt_stops_the_run_at_the_time_reached_with_its_last_record() {
         panic!("expected an interrupt, got {:?}", r.stop);
     };
     assert!((t_s - 0.099).abs() <= TIME_ROUNDING_S, "t = {t_s}");
-    assert_eq!(Summary::of(&r).status, "interrupted");
+    assert_eq!(Summary::of(&r).status, rrr3::sim::Outcome::Interrupted);
     assert_eq!(r.stats.t_end_s, t_s);
     assert_eq!(r.records.last().unwrap().t_s, t_s);
     assert_eq!((seen, last_t), (r.records_written, t_s));

@@ -228,7 +228,7 @@ fn check_singular_run_and_files(sc: &Scenario, tag: &str) {
         !bare.contains("null"),
         "{tag}: summary has only finite numbers: {text}"
     );
-    assert_eq!(summary.status, "failed");
+    assert_eq!(summary.status, rrr3::sim::Outcome::Failed);
     assert_eq!(summary.stop_reason, "singularity");
     assert_eq!(summary.records, r.records.len());
     assert_eq!(summary.t_end_s, last.t_s);
@@ -270,7 +270,7 @@ fn paper_run_completes_away_from_the_singularity() {
 
     // The summary, taken over every step, is at least as extreme as the records.
     let s = Summary::of(r);
-    assert_eq!(s.status, "completed");
+    assert_eq!(s.status, rrr3::sim::Outcome::Completed);
     assert!(s.s_min_abs <= s_min && s.s_min_abs > S_MIN_PAPER);
     assert!(s.e_max_m >= e && s.e_max_m < E_MAX_CONTINUOUS_M);
     assert!(s.energy_residual_j >= energy && s.energy_residual_j <= ENERGY_RESIDUAL_J);

@@ -26,7 +26,7 @@ use rrr3_plot::{
     write_animation, write_atlas_modes, write_atlas_path, write_atlas_xy, write_run_figures,
 };
 use rrr3_sim::{
-    ControllerKind, CsvWriter, IntegratorKind, KeepRecords, PAPER_TEMPLATE, PotentialKind,
+    ControllerKind, CsvWriter, IntegratorKind, KeepRecords, Outcome, PAPER_TEMPLATE, PotentialKind,
     RunOptions, RunResult, Scenario, Simulation, StopReason, Summary, write_summary,
 };
 use serde_json::json;
@@ -652,7 +652,7 @@ fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
             clock.elapsed().as_secs_f64()
         );
     }
-    Ok(if summary.status == "completed" {
+    Ok(if summary.status == Outcome::Completed {
         ExitCode::SUCCESS
     } else {
         eprintln!("rrr3: run failed: {}", summary.stop_detail);
@@ -1029,17 +1029,9 @@ fn main() -> ExitCode {
     match res {
         Ok(code) => code,
         Err(e) => {
-            // One line: the error and its causes.
-            let mut msg = e.to_string();
-            for c in e.chain().skip(1) {
-                // Errors that print their source (`{path}: {source}`) need it only once.
-                let c = c.to_string();
-                if !msg.contains(&c) {
-                    msg.push_str(": ");
-                    msg.push_str(&c);
-                }
-            }
-            eprintln!("rrr3: error: {msg}");
+            // One line: the error and its causes, each printed once (no error in the
+            // workspace repeats its source in its own message).
+            eprintln!("rrr3: error: {e:#}");
             ExitCode::from(2)
         }
     }

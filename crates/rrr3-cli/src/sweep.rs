@@ -14,7 +14,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use anyhow::{Context, Result, anyhow, bail};
 use rrr3_plot::{Formats, SweepAxis, SweepCell, SweepFigure, write_sweep_figures};
-use rrr3_sim::{Grid, GridAxis, MAX_GRID_POINTS, Scenario, Shard, run_grid_with_progress};
+use rrr3_sim::{Grid, GridAxis, MAX_GRID_POINTS, Outcome, Scenario, Shard, run_grid_with_progress};
 use serde_json::{Map, Value, json};
 
 use crate::load_scenario;
@@ -518,7 +518,7 @@ pub(crate) fn cmd_sweep(a: &SweepArgs) -> Result<std::process::ExitCode> {
     let bar = progress_bar(range.len());
     let failures = AtomicUsize::new(0);
     let on_done = |_: usize, s: &rrr3_sim::Summary| {
-        if s.status != "completed" {
+        if s.status != Outcome::Completed {
             let f = failures.fetch_add(1, Ordering::Relaxed) + 1;
             bar.set_message(format!("({f} failed)"));
         }
@@ -554,7 +554,7 @@ pub(crate) fn cmd_sweep(a: &SweepArgs) -> Result<std::process::ExitCode> {
     }
     let ok = rows
         .iter()
-        .filter(|r| r.summary.status == "completed")
+        .filter(|r| r.summary.status == Outcome::Completed)
         .count();
     eprintln!("rrr3: {ok} of {} runs completed", rows.len());
     if let Some(path) = &a.json {

@@ -2,7 +2,7 @@
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector4};
 use rrr3_geometry::{
-    BranchOptions, Configuration, FkInfo, Manipulator, PotentialScale, Trig, follow_branch,
+    BranchOptions, Configuration, FkInfo, Leg, Manipulator, PotentialScale, Trig, follow_branch,
     follow_branch_with,
 };
 use rrr3_velocity::{BodyId, Kinematics, PointChain, Rates, VelocitySet};
@@ -35,7 +35,7 @@ pub struct Model {
     centroid: PointChain,
     /// The leg (0-based) the platform's chain runs through; the other two vertices are the
     /// cut joints whose forces the multipliers carry.
-    platform_leg: usize,
+    platform_leg: Leg,
 }
 
 /// The reduced model `Mθ·θ̈ + Cθ·θ̇ = τ` at one state (eq. 26), with Mθ factored once.
@@ -152,12 +152,12 @@ pub struct MultiplierSolution {
 impl Model {
     /// The model of `manip` with the platform's mass centre written through leg 1.
     pub fn new(manip: Manipulator) -> Self {
-        Self::with_platform_leg(manip, 0)
+        Self::with_platform_leg(manip, Leg::One)
     }
 
-    /// The model with the platform's mass centre written through leg `leg` (0-based).
+    /// The model with the platform's mass centre written through leg `leg`.
     /// The reduced model does not depend on this choice (tested).
-    pub fn with_platform_leg(manip: Manipulator, leg: usize) -> Self {
+    pub fn with_platform_leg(manip: Manipulator, leg: Leg) -> Self {
         let spec = manip.spec().clone();
         let mk = |id: BodyId, local: [f64; 2], b: rrr3_geometry::Body| MassBody {
             id,
@@ -168,12 +168,12 @@ impl Model {
         // Uniform links: mass centres at their midpoints; the platform's at its centroid.
         let bodies: [MassBody; 7] = std::array::from_fn(|k| match k {
             0..3 => mk(
-                BodyId::Active(k),
+                BodyId::Active(Leg::ALL[k]),
                 [manip.l(k) / 2.0, 0.0],
                 spec.active_body[k],
             ),
             3..6 => mk(
-                BodyId::Passive(k - 3),
+                BodyId::Passive(Leg::ALL[k - 3]),
                 [manip.r(k - 3) / 2.0, 0.0],
                 spec.passive_body[k - 3],
             ),
@@ -184,7 +184,7 @@ impl Model {
             manip,
             bodies,
             centroid,
-            platform_leg: leg.min(2),
+            platform_leg: leg,
         }
     }
 
@@ -316,7 +316,7 @@ impl Model {
                 // normal to its Jacobian column).
                 let len = b.centre.terms()[0].length_m;
                 let d = b.mass_kg * len * len + inertia;
-                let idx = [0, 3, 5][i];
+                let idx = [0, 3, 5][i.index()];
                 mt[idx] += d;
                 continue;
             }
@@ -406,7 +406,7 @@ impl Model {
             [lambda[2], lambda[3]],
         ];
         // The vertex the platform's chain runs through: m·a_c = f1 + f2 + f3.
-        let j = self.platform_leg;
+        let j = self.platform_leg.index();
         let pl = &self.bodies[6];
         let a_c = pl.centre.jacobian(t) * q_ddot + pl.centre.bias(t, &rates.q_dot);
         f[j] = [pl.mass_kg * a_c[0], pl.mass_kg * a_c[1]];

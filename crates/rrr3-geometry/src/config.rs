@@ -55,6 +55,54 @@ impl Sign {
     }
 }
 
+/// One of the three legs. Displayed 1-based, as in the paper (`leg 1`); [`Leg::index`] is
+/// the 0-based index into per-leg arrays. A leg number from outside (a file, Python) goes
+/// through [`Leg::from_number`], which says `None` instead of clamping.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Leg {
+    /// Leg 1 (index 0), from base pivot b1.
+    One,
+    /// Leg 2 (index 1), from base pivot b2.
+    Two,
+    /// Leg 3 (index 2), from base pivot b3.
+    Three,
+}
+
+impl Leg {
+    /// The three legs, in order.
+    pub const ALL: [Leg; 3] = [Leg::One, Leg::Two, Leg::Three];
+
+    /// The leg of 0-based index `i`, or `None` unless `i < 3`.
+    #[inline]
+    pub fn from_index(i: usize) -> Option<Leg> {
+        Leg::ALL.get(i).copied()
+    }
+
+    /// The leg of 1-based number `n`, or `None` unless `n` is 1, 2 or 3.
+    #[inline]
+    pub fn from_number(n: usize) -> Option<Leg> {
+        n.checked_sub(1).and_then(Leg::from_index)
+    }
+
+    /// The 0-based index into per-leg arrays.
+    #[inline]
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The 1-based number, as in the paper.
+    #[inline]
+    pub fn number(self) -> usize {
+        self as usize + 1
+    }
+}
+
+impl fmt::Display for Leg {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.number())
+    }
+}
+
 /// The working mode: one [`Sign`] per leg (`docs/model.md` §2.2). Written `+-+` or `+,-,+`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct WorkingMode(pub [Sign; 3]);
@@ -74,6 +122,20 @@ impl WorkingMode {
             }
         }
         out
+    }
+
+    /// The sign of `leg`.
+    #[inline]
+    pub fn sign(self, leg: Leg) -> Sign {
+        self.0[leg.index()]
+    }
+
+    /// The legs whose sign differs between `self` and `other`, in order (the legs that passed
+    /// a type-I singularity between the two).
+    pub fn legs_differing(self, other: WorkingMode) -> impl Iterator<Item = Leg> {
+        Leg::ALL
+            .into_iter()
+            .filter(move |&l| self.sign(l) != other.sign(l))
     }
 
     /// The working mode from cached cosines and sines: `sign(sin(φ_i − θ_i))`.
@@ -288,6 +350,23 @@ mod tests {
             assert!((t.c[4] - exact.c[4]).abs() < 4.0 * f64::EPSILON, "{d}");
             assert!((t.s[4] - exact.s[4]).abs() < 4.0 * f64::EPSILON, "{d}");
         }
+    }
+
+    #[test]
+    fn legs_number_one_based_and_reject_out_of_range() {
+        for (i, l) in Leg::ALL.into_iter().enumerate() {
+            assert_eq!(l.index(), i);
+            assert_eq!(Leg::from_index(i), Some(l));
+            assert_eq!(Leg::from_number(i + 1), Some(l));
+            assert_eq!(l.to_string(), (i + 1).to_string());
+        }
+        assert_eq!(Leg::from_index(3), None);
+        assert_eq!(Leg::from_number(0), None);
+        assert_eq!(Leg::from_number(4), None);
+        let a: WorkingMode = "+-+".parse().unwrap();
+        let b: WorkingMode = "--+".parse().unwrap();
+        assert_eq!(a.legs_differing(b).collect::<Vec<_>>(), vec![Leg::One]);
+        assert_eq!(a.legs_differing(a).count(), 0);
     }
 
     #[test]

@@ -2,6 +2,32 @@
 
 use thiserror::Error;
 
+use crate::WorkingMode;
+
+/// Why branch following refused a step (the test that failed, in the order they are made).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum BranchJumpKind {
+    /// S changed sign: the step crossed a type-II singularity (S = 0).
+    SignOfS,
+    /// A leg's sign of `sin(φ_i − θ_i)` changed: the step passed a type-I singularity, and
+    /// the working mode changed.
+    WorkingMode,
+    /// Neither, but Newton's correction was out of proportion to the predicted change: the
+    /// solution found belongs to another assembly mode.
+    Correction,
+}
+
+impl std::fmt::Display for BranchJumpKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            BranchJumpKind::SignOfS => "S changed sign",
+            BranchJumpKind::WorkingMode => "the working mode changed",
+            BranchJumpKind::Correction => "the Newton correction left the branch",
+        })
+    }
+}
+
 /// Everything that can go wrong in geometry, inverse or forward kinematics.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
@@ -66,17 +92,19 @@ pub enum GeometryError {
     },
     /// Branch following would change the assembly or working mode.
     #[error(
-        "branch jump in forward kinematics: S went from {s_before:.4e} to {s_after:.4e}, modes {modes_before} -> {modes_after}, correction {correction_rad:.3e} rad"
+        "branch jump in forward kinematics ({kind}): S went from {s_before:.4e} to {s_after:.4e}, modes {modes_before} -> {modes_after}, correction {correction_rad:.3e} rad"
     )]
     BranchJump {
+        /// Which test refused the step.
+        kind: BranchJumpKind,
         /// S at the previous configuration.
         s_before: f64,
         /// S at the new configuration.
         s_after: f64,
         /// Working mode before.
-        modes_before: String,
+        modes_before: WorkingMode,
         /// Working mode after.
-        modes_after: String,
+        modes_after: WorkingMode,
         /// Size (max-norm) of the Newton correction away from the prediction.
         correction_rad: f64,
     },

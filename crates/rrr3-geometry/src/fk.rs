@@ -18,7 +18,7 @@ use faer::Mat;
 use nalgebra::{Vector3, Vector4};
 
 use crate::closure::{PassiveSolver, eta, j_eta_theta, singularity_s};
-use crate::{Configuration, GeometryError, Manipulator, Trig, WorkingMode};
+use crate::{BranchJumpKind, Configuration, GeometryError, Manipulator, Trig, WorkingMode};
 
 /// A solution is accepted when the max-norm of η is at most this, metres.
 pub const FK_ACCEPT_RESIDUAL_M: f64 = 1e-12;
@@ -561,12 +561,24 @@ fn follow_once(
     let s_after = singularity_s(&t);
     let mode_after = WorkingMode::of_trig(&t);
     let allowed = opts.max_correction_ratio * dphi.amax() + opts.correction_floor_rad;
-    if mode_before != mode_after || s_before.signum() != s_after.signum() || correction > allowed {
+    // Copy-only fields: building this error (and discarding it when the step is halved)
+    // does not allocate.
+    let kind = if s_before.signum() != s_after.signum() {
+        Some(BranchJumpKind::SignOfS)
+    } else if mode_before != mode_after {
+        Some(BranchJumpKind::WorkingMode)
+    } else if correction > allowed {
+        Some(BranchJumpKind::Correction)
+    } else {
+        None
+    };
+    if let Some(kind) = kind {
         return Err(GeometryError::BranchJump {
+            kind,
             s_before,
             s_after,
-            modes_before: mode_before.to_string(),
-            modes_after: mode_after.to_string(),
+            modes_before: mode_before,
+            modes_after: mode_after,
             correction_rad: correction,
         });
     }

@@ -20,8 +20,8 @@ mod ik;
 mod manipulator;
 
 pub use closure::PotentialScale;
-pub use config::{Configuration, Pose, Sign, TWO_PI_3, Trig, WorkingMode, wrap_angle};
-pub use error::GeometryError;
+pub use config::{Configuration, Leg, Pose, Sign, TWO_PI_3, Trig, WorkingMode, wrap_angle};
+pub use error::{BranchJumpKind, GeometryError};
 pub use fk::{
     BranchOptions, FkAllInfo, FkInfo, FkSolution, Predictor, SINGULAR_S_THRESHOLD, follow_branch,
     follow_branch_with, forward_kinematics_all,

@@ -1,12 +1,12 @@
 //! The plotting layer's error type.
 
 use rrr3_analysis::AnalysisError;
-use rrr3_control::ControlError;
-use rrr3_geometry::GeometryError;
-use rrr3_sim::SimError;
 use thiserror::Error;
 
 /// Everything that can go wrong while drawing and writing a figure.
+///
+/// As for `rrr3_sim::SimError`, a cause is the [`std::error::Error::source`], not repeated
+/// in the message.
 #[derive(Debug, Error)]
 #[non_exhaustive]
 pub enum PlotError {
@@ -53,7 +53,7 @@ pub enum PlotError {
         name: &'static str,
     },
     /// Reading or writing a file failed.
-    #[error("{path}: {source}")]
+    #[error("{path}")]
     Io {
         /// The file.
         path: String,
@@ -62,23 +62,14 @@ pub enum PlotError {
         source: std::io::Error,
     },
     /// Encoding a PNG failed.
-    #[error("encoding PNG: {0}")]
+    #[error("encoding PNG")]
     Png(#[from] png::EncodingError),
     /// Encoding a GIF failed.
-    #[error("encoding GIF: {0}")]
+    #[error("encoding GIF")]
     Gif(#[from] gif::EncodingError),
     /// From the analysis layer (a map's region, resolution or orientation).
     #[error(transparent)]
     Analysis(#[from] AnalysisError),
-    /// From the geometry layer.
-    #[error("geometry: {0}")]
-    Geometry(#[from] GeometryError),
-    /// From the control layer (a bad path).
-    #[error("path: {0}")]
-    Control(#[from] ControlError),
-    /// From the sim layer (a scenario file).
-    #[error(transparent)]
-    Sim(#[from] SimError),
 }
 
 impl PlotError {

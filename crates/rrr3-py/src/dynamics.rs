@@ -53,13 +53,13 @@ impl PyModel {
     #[new]
     #[pyo3(signature = (manipulator, platform_leg = 1))]
     fn new(manipulator: &Bound<'_, PyManipulator>, platform_leg: usize) -> PyResult<Self> {
-        if !(1..=3).contains(&platform_leg) {
+        let Some(leg) = rrr3_geometry::Leg::from_number(platform_leg) else {
             return Err(PyValueError::new_err(format!(
                 "platform_leg: {platform_leg} is not 1, 2 or 3"
             )));
-        }
+        };
         Ok(Self {
-            inner: Model::with_platform_leg(manipulator.get().inner.clone(), platform_leg - 1),
+            inner: Model::with_platform_leg(manipulator.get().inner.clone(), leg),
             platform_leg,
         })
     }

@@ -66,6 +66,7 @@ pub fn geometry(e: GeometryError) -> PyErr {
             kw.set_item("residual", residual)
         }),
         GeometryError::BranchJump {
+            kind,
             s_before,
             s_after,
             modes_before,
@@ -74,8 +75,9 @@ pub fn geometry(e: GeometryError) -> PyErr {
         } => raise("BranchJumpError", message, |kw| {
             kw.set_item("s_before", s_before)?;
             kw.set_item("s_after", s_after)?;
-            kw.set_item("modes_before", modes_before)?;
-            kw.set_item("modes_after", modes_after)?;
+            kw.set_item("kind", format!("{kind:?}"))?;
+            kw.set_item("modes_before", modes_before.to_string())?;
+            kw.set_item("modes_after", modes_after.to_string())?;
             kw.set_item("correction_rad", correction_rad)
         }),
         GeometryError::EigenFailed { .. } => raise("Rrr3Error", message, |_| Ok(())),
@@ -109,9 +111,21 @@ pub fn dynamics(e: DynamicsError) -> PyErr {
     }
 }
 
+/// The error and its causes, on one line (`SimError` keeps its cause in `source()`).
+fn with_causes(e: &dyn std::error::Error) -> String {
+    let mut msg = e.to_string();
+    let mut src = e.source();
+    while let Some(c) = src {
+        msg.push_str(": ");
+        msg.push_str(&c.to_string());
+        src = c.source();
+    }
+    msg
+}
+
 /// A sim (set-up) error as a Python exception.
 pub fn sim(e: SimError) -> PyErr {
-    let message = e.to_string();
+    let message = with_causes(&e);
     match e {
         SimError::OutOfRange { key, .. } | SimError::Parse { key, .. } => {
             raise("ScenarioError", message, |kw| kw.set_item("key", key))

@@ -272,12 +272,13 @@ impl PyRunResult {
     /// ``"completed"`` or ``"failed"``.
     #[getter]
     fn status(&self) -> &'static str {
-        self.summary.status
+        self.summary.status.as_str()
     }
 
     /// Why the run stopped: ``"completed"``, ``"singularity"``, ``"type_i_singularity"``,
     /// ``"fk_not_converged"``, ``"branch_jump"``, ``"reference_out_of_reach"``,
-    /// ``"task_singular"``, ``"non_finite_state"``, ``"step_size_too_small"``.
+    /// ``"task_singular"``, ``"non_finite_state"``, ``"failed"``, ``"step_size_too_small"``,
+    /// ``"no_corridor"``, ``"interrupted"``.
     #[getter]
     fn stop_reason(&self) -> &'static str {
         self.stop.tag()
@@ -355,7 +356,7 @@ impl PyRunResult {
     fn __repr__(&self) -> String {
         format!(
             "RunResult(status={:?}, stop_reason={:?}, rows={}, t_end_s={})",
-            self.summary.status,
+            self.summary.status.as_str(),
             self.stop.tag(),
             self.records.len(),
             self.summary.t_end_s

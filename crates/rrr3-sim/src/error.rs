@@ -5,6 +5,10 @@ use rrr3_geometry::GeometryError;
 use thiserror::Error;
 
 /// Errors that prevent a run from starting, or from writing its files.
+///
+/// Each message says what failed at this layer; the cause, when there is one, is the
+/// [`std::error::Error::source`], not repeated in the message (print the chain, as
+/// `anyhow`'s `{:#}` does, to see both).
 #[derive(Debug, Error)]
 #[non_exhaustive]
 pub enum SimError {
@@ -27,7 +31,7 @@ pub enum SimError {
         message: String,
     },
     /// Reading or writing a file failed.
-    #[error("{path}: {source}")]
+    #[error("{path}")]
     Io {
         /// The file.
         path: String,
@@ -44,12 +48,12 @@ pub enum SimError {
         message: String,
     },
     /// From the geometry layer (e.g. the start pose is out of reach).
-    #[error("start: {0}")]
+    #[error("the start configuration")]
     Geometry(#[from] GeometryError),
     /// From the control layer (e.g. a bad path).
-    #[error("path: {0}")]
+    #[error("the path")]
     Control(#[from] ControlError),
     /// From the analysis layer (the corridor of the `planned` controller, `rrr3 corridor`).
-    #[error("corridor: {0}")]
+    #[error("the orientation corridor")]
     Analysis(#[from] rrr3_analysis::AnalysisError),
 }

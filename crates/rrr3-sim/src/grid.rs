@@ -450,7 +450,8 @@ mod tests {
         .unwrap();
         let mut seen = seen.into_inner().unwrap();
         seen.sort_unstable();
-        let want: Vec<(usize, &str)> = rows.iter().map(|r| (r.index, r.summary.status)).collect();
+        let want: Vec<(usize, crate::Outcome)> =
+            rows.iter().map(|r| (r.index, r.summary.status)).collect();
         assert_eq!(seen, want);
         assert_eq!(rows.len(), g.shard_range(shard).len());
     }

@@ -29,7 +29,9 @@ mod sweep;
 pub use error::SimError;
 pub use grid::{Grid, GridAxis, GridRow, MAX_GRID_POINTS, Shard, run_grid, run_grid_with_progress};
 pub use output::summary_json;
-pub use output::{CSV_COLUMNS, CsvWriter, RunStats, Summary, record_row, write_csv, write_summary};
+pub use output::{
+    CSV_COLUMNS, CsvWriter, Outcome, RunStats, Summary, record_row, write_csv, write_summary,
+};
 pub use runner::{
     ControlTiming, DEFAULT_OUTPUT_INTERVAL_S, DEFAULT_S_STOP, Integrator, KeepRecords, Record,
     RecordSink, RunOptions, RunResult, RunSettings, Simulation, State, StopReason,

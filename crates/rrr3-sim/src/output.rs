@@ -266,11 +266,62 @@ impl RunStats {
     }
 }
 
+/// A run's outcome in three words: the `status` of `summary.json` and of `sweep.csv`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// The run reached its duration.
+    Completed,
+    /// The run stopped early for a reason of the scenario (a singularity, …).
+    Failed,
+    /// The caller stopped the run ([`StopReason::Interrupted`]).
+    Interrupted,
+}
+
+impl Outcome {
+    /// The outcome of a stop.
+    pub fn of(stop: &StopReason) -> Self {
+        match stop {
+            StopReason::Completed => Outcome::Completed,
+            StopReason::Interrupted { .. } => Outcome::Interrupted,
+            _ => Outcome::Failed,
+        }
+    }
+
+    /// `"completed"`, `"failed"` or `"interrupted"`, as written to the files.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Outcome::Completed => "completed",
+            Outcome::Failed => "failed",
+            Outcome::Interrupted => "interrupted",
+        }
+    }
+}
+
+impl std::fmt::Display for Outcome {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl std::str::FromStr for Outcome {
+    type Err = ();
+    /// Reads the word written by [`Outcome::as_str`] (from a `summary.json` or `sweep.csv`).
+    fn from_str(s: &str) -> Result<Self, ()> {
+        match s {
+            "completed" => Ok(Outcome::Completed),
+            "failed" => Ok(Outcome::Failed),
+            "interrupted" => Ok(Outcome::Interrupted),
+            _ => Err(()),
+        }
+    }
+}
+
 /// Aggregates of a run (the body of `summary.json`, less the scenario).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
-    /// `"completed"`, `"failed"` or `"interrupted"`.
-    pub status: &'static str,
+    /// The outcome (`"completed"`, `"failed"` or `"interrupted"` in the files).
+    pub status: Outcome,
     /// Tag of the stop reason.
     pub stop_reason: &'static str,
     /// One-line description of the stop reason.
@@ -318,11 +369,7 @@ impl Summary {
         // Keep the JSON free of infinities: an empty run has no extremes.
         let or0 = |v: f64| if empty { 0.0 } else { v };
         Summary {
-            status: match run.stop {
-                StopReason::Completed => "completed",
-                StopReason::Interrupted { .. } => "interrupted",
-                _ => "failed",
-            },
+            status: Outcome::of(&run.stop),
             stop_reason: run.stop.tag(),
             stop_detail: run.stop.describe(),
             t_end_s: st.t_end_s,

@@ -17,8 +17,8 @@ use nalgebra::{SVector, Vector3};
 use rrr3_control::{ControlError, ControlInput, ControlOutput, Controller, Reference, Side};
 use rrr3_dynamics::{DynamicsError, Model, StepEval};
 use rrr3_geometry::{
-    BranchOptions, Configuration, GeometryError, OrientationIk, Pose, PotentialScale, WorkingMode,
-    inverse_kinematics,
+    BranchJumpKind, BranchOptions, Configuration, GeometryError, Leg, OrientationIk, Pose,
+    PotentialScale, WorkingMode, inverse_kinematics,
 };
 use rrr3_velocity::{Kinematics, VelocityError};
 
@@ -108,7 +108,11 @@ pub const DEFAULT_OUTPUT_INTERVAL_S: f64 = 1e-3;
 pub const DEFAULT_S_STOP: f64 = 1e-3;
 
 /// Why a run stopped (an outcome, not an error).
+///
+/// New reasons may be added (hence `#[non_exhaustive]`): match on the ones you handle and
+/// treat the rest by [`StopReason::tag`] or [`StopReason::is_completed`].
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum StopReason {
     /// The run reached its duration.
     Completed,
@@ -135,23 +139,24 @@ pub enum StopReason {
     TypeISingularity {
         /// Time, seconds.
         t_s: f64,
-        /// The legs (1-based) whose sign of `sin(φ_i − θ_i)` flipped.
-        legs: Vec<usize>,
+        /// The legs whose sign of `sin(φ_i − θ_i)` flipped, in order.
+        legs: Vec<Leg>,
         /// Working mode before.
-        modes_before: String,
+        modes_before: WorkingMode,
         /// Working mode after.
-        modes_after: String,
+        modes_after: WorkingMode,
         /// Pose at the last configuration before it.
         pose: Pose,
     },
-    /// Branch-following FK would have jumped to another assembly mode.
+    /// Branch-following FK would have jumped to another assembly mode: Newton's correction
+    /// was out of proportion to the predicted change, with S and the working mode unchanged.
     BranchJump {
         /// Time, seconds.
         t_s: f64,
-        /// Modes before.
-        modes_before: String,
-        /// Modes after.
-        modes_after: String,
+        /// Working mode (the same before and after).
+        mode: WorkingMode,
+        /// Size (max-norm) of the correction away from the prediction, radians.
+        correction_rad: f64,
     },
     /// The reference leaves the reachable workspace.
     ReferenceOutOfReach {
@@ -167,10 +172,18 @@ pub enum StopReason {
         /// The vanishing determinant.
         det: f64,
     },
-    /// The state stopped being finite.
+    /// The state, or its derivative, stopped being finite.
     NonFiniteState {
         /// Time, seconds.
         t_s: f64,
+    },
+    /// A lower layer failed in a way none of the other reasons describes (e.g. the
+    /// controller rejected its input): its typed error is kept.
+    Failed {
+        /// Time, seconds.
+        t_s: f64,
+        /// The error, from the control layer or below.
+        error: ControlError,
     },
     /// The adaptive integrator's step fell below its minimum.
     StepSizeTooSmall {
@@ -212,9 +225,34 @@ impl StopReason {
             StopReason::ReferenceOutOfReach { .. } => "reference_out_of_reach",
             StopReason::TaskSingular { .. } => "task_singular",
             StopReason::NonFiniteState { .. } => "non_finite_state",
+            StopReason::Failed { .. } => "failed",
             StopReason::StepSizeTooSmall { .. } => "step_size_too_small",
             StopReason::NoCorridor { .. } => "no_corridor",
             StopReason::Interrupted { .. } => "interrupted",
+        }
+    }
+
+    /// Whether the run reached its duration.
+    #[inline]
+    pub fn is_completed(&self) -> bool {
+        matches!(self, StopReason::Completed)
+    }
+
+    /// The time of the stop, seconds (`None` for [`StopReason::Completed`]).
+    pub fn time_s(&self) -> Option<f64> {
+        match self {
+            StopReason::Completed => None,
+            StopReason::Singularity { t_s, .. }
+            | StopReason::FkNotConverged { t_s, .. }
+            | StopReason::TypeISingularity { t_s, .. }
+            | StopReason::BranchJump { t_s, .. }
+            | StopReason::ReferenceOutOfReach { t_s, .. }
+            | StopReason::TaskSingular { t_s, .. }
+            | StopReason::NonFiniteState { t_s }
+            | StopReason::Failed { t_s, .. }
+            | StopReason::StepSizeTooSmall { t_s, .. }
+            | StopReason::NoCorridor { t_s, .. }
+            | StopReason::Interrupted { t_s } => Some(*t_s),
         }
     }
 
@@ -239,16 +277,22 @@ impl StopReason {
                 modes_before,
                 modes_after,
                 pose,
-            } => format!(
-                "type-I singularity at t = {t_s:.4} s: leg(s) {legs:?} aligned, working mode {modes_before} -> {modes_after}, at (x, y, α) = ({:.4} m, {:.4} m, {:.4} rad)",
-                pose.x_m, pose.y_m, pose.alpha_rad
-            ),
+            } => {
+                let legs: Vec<String> = legs.iter().map(Leg::to_string).collect();
+                format!(
+                    "type-I singularity at t = {t_s:.4} s: leg(s) {} aligned, working mode {modes_before} -> {modes_after}, at (x, y, α) = ({:.4} m, {:.4} m, {:.4} rad)",
+                    legs.join(", "),
+                    pose.x_m,
+                    pose.y_m,
+                    pose.alpha_rad
+                )
+            }
             StopReason::BranchJump {
                 t_s,
-                modes_before,
-                modes_after,
+                mode,
+                correction_rad,
             } => format!(
-                "branch jump at t = {t_s:.4} s (working mode {modes_before} -> {modes_after})"
+                "branch jump at t = {t_s:.4} s: the FK correction {correction_rad:.3e} rad left the branch (working mode {mode})"
             ),
             StopReason::ReferenceOutOfReach { t_s, point_m } => format!(
                 "reference out of reach at t = {t_s:.4} s: ({:.4}, {:.4}) m",
@@ -258,6 +302,16 @@ impl StopReason {
                 format!("task Jacobian singular at t = {t_s:.4} s (det {det:.3e})")
             }
             StopReason::NonFiniteState { t_s } => format!("non-finite state at t = {t_s:.4} s"),
+            StopReason::Failed { t_s, error } => {
+                let mut msg = format!("failed at t = {t_s:.4} s: {error}");
+                let mut src = std::error::Error::source(error);
+                while let Some(e) = src {
+                    msg.push_str(": ");
+                    msg.push_str(&e.to_string());
+                    src = e.source();
+                }
+                msg
+            }
             StopReason::StepSizeTooSmall { t_s, h_s } => {
                 format!("step size {h_s:.3e} s too small at t = {t_s:.4} s")
             }
@@ -519,7 +573,11 @@ fn stop_from_dynamics(
         DynamicsError::Velocity(VelocityError::Geometry(g)) => {
             stop_from_geometry(g, t_s, last, model)
         }
-        _ => StopReason::NonFiniteState { t_s },
+        DynamicsError::NonFiniteInput { .. } => StopReason::NonFiniteState { t_s },
+        e => StopReason::Failed {
+            t_s,
+            error: ControlError::Dynamics(e.clone()),
+        },
     }
 }
 
@@ -540,52 +598,46 @@ fn stop_from_geometry(
             residual_m: *residual,
         },
         GeometryError::BranchJump {
+            kind,
             s_before,
             s_after,
             modes_before,
             modes_after,
-            ..
-        } => {
-            if s_before.signum() != s_after.signum() {
-                // Crossing S = 0 between two evaluations: a singularity, seen from both sides.
-                StopReason::Singularity {
-                    t_s,
-                    s: if s_before.abs() < s_after.abs() {
-                        *s_before
-                    } else {
-                        *s_after
-                    },
-                    pose,
-                }
-            } else if modes_before != modes_after {
-                let legs = modes_before
-                    .chars()
-                    .zip(modes_after.chars())
-                    .enumerate()
-                    .filter(|(_, (a, b))| a != b)
-                    .map(|(i, _)| i + 1)
-                    .collect();
-                StopReason::TypeISingularity {
-                    t_s,
-                    legs,
-                    modes_before: modes_before.clone(),
-                    modes_after: modes_after.clone(),
-                    pose,
-                }
-            } else {
-                StopReason::BranchJump {
-                    t_s,
-                    modes_before: modes_before.clone(),
-                    modes_after: modes_after.clone(),
-                }
-            }
-        }
+            correction_rad,
+        } => match kind {
+            // Crossing S = 0 between two evaluations: a singularity, seen from both sides.
+            BranchJumpKind::SignOfS => StopReason::Singularity {
+                t_s,
+                s: if s_before.abs() < s_after.abs() {
+                    *s_before
+                } else {
+                    *s_after
+                },
+                pose,
+            },
+            BranchJumpKind::WorkingMode => StopReason::TypeISingularity {
+                t_s,
+                legs: modes_before.legs_differing(*modes_after).collect(),
+                modes_before: *modes_before,
+                modes_after: *modes_after,
+                pose,
+            },
+            _ => StopReason::BranchJump {
+                t_s,
+                mode: *modes_before,
+                correction_rad: *correction_rad,
+            },
+        },
         GeometryError::Singular { s_value, .. } => StopReason::Singularity {
             t_s,
             s: *s_value,
             pose,
         },
-        _ => StopReason::NonFiniteState { t_s },
+        GeometryError::NonFiniteInput { .. } => StopReason::NonFiniteState { t_s },
+        g => StopReason::Failed {
+            t_s,
+            error: ControlError::Dynamics(DynamicsError::Geometry(g.clone())),
+        },
     }
 }
 
@@ -777,7 +829,7 @@ impl Simulation {
                     ControlError::Dynamics(d) => {
                         stop_from_dynamics(&d, t, &eval.config, &self.model)
                     }
-                    _ => StopReason::NonFiniteState { t_s: t },
+                    error => StopReason::Failed { t_s: t, error },
                 })?
             }
         };

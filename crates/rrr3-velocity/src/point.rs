@@ -6,15 +6,15 @@
 //! `J̇pq·q̇ = −Σ_k L_k·e(q_{c_k} + δ_k)·q̇_{c_k}²`.
 
 use nalgebra::{SMatrix, SVector, Vector2};
-use rrr3_geometry::{Manipulator, Trig};
+use rrr3_geometry::{Leg, Manipulator, Trig};
 
 /// The seven rigid bodies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum BodyId {
-    /// Active link of leg `i` (0-based), frame at `b_i`, x axis along `e(θ_i)`.
-    Active(usize),
-    /// Passive link of leg `i` (0-based), frame at the elbow, x axis along `e(φ_i)`.
-    Passive(usize),
+    /// Active link of a leg, frame at its base pivot `b_i`, x axis along `e(θ_i)`.
+    Active(Leg),
+    /// Passive link of a leg, frame at its elbow, x axis along `e(φ_i)`.
+    Passive(Leg),
     /// The platform, frame at `p1`, x axis along `e(α)` (p1→p2).
     Platform,
 }
@@ -23,8 +23,8 @@ impl BodyId {
     /// Index in q of the body's rotation angle.
     pub fn angle_index(self) -> usize {
         match self {
-            BodyId::Active(i) => i,
-            BodyId::Passive(i) => 3 + i,
+            BodyId::Active(l) => l.index(),
+            BodyId::Passive(l) => 3 + l.index(),
             BodyId::Platform => 6,
         }
     }
@@ -80,27 +80,33 @@ pub struct PointChain {
 
 impl PointChain {
     /// The point at `local` (metres, in the body's frame, see [`BodyId`]) of `body`.
-    /// Platform points are written through leg `through_leg` (0-based): on the constraint
-    /// manifold every leg gives the same point and the same `Jpq·Jqθ`.
-    pub fn new(m: &Manipulator, body: BodyId, local: [f64; 2], through_leg: usize) -> Self {
+    /// Platform points are written through leg `through_leg`: on the constraint manifold
+    /// every leg gives the same point and the same `Jpq·Jqθ`.
+    pub fn new(m: &Manipulator, body: BodyId, local: [f64; 2], through_leg: Leg) -> Self {
         let z = ChainTerm::new(0, [0.0, 0.0]);
         match body {
-            BodyId::Active(i) => Self {
-                base_m: m.base(i),
-                terms: [ChainTerm::new(i, local), z, z],
-                n: 1,
-            },
-            BodyId::Passive(i) => Self {
-                base_m: m.base(i),
-                terms: [
-                    ChainTerm::new(i, [m.l(i), 0.0]),
-                    ChainTerm::new(3 + i, local),
-                    z,
-                ],
-                n: 2,
-            },
+            BodyId::Active(leg) => {
+                let i = leg.index();
+                Self {
+                    base_m: m.base(i),
+                    terms: [ChainTerm::new(i, local), z, z],
+                    n: 1,
+                }
+            }
+            BodyId::Passive(leg) => {
+                let i = leg.index();
+                Self {
+                    base_m: m.base(i),
+                    terms: [
+                        ChainTerm::new(i, [m.l(i), 0.0]),
+                        ChainTerm::new(3 + i, local),
+                        z,
+                    ],
+                    n: 2,
+                }
+            }
             BodyId::Platform => {
-                let j = through_leg.min(2);
+                let j = through_leg.index();
                 let v = m.vertex(j);
                 Self {
                     base_m: m.base(j),
@@ -117,7 +123,7 @@ impl PointChain {
 
     /// The platform centroid, the tracked point of the task (`docs/model.md` §1.2), through leg 1.
     pub fn centroid(m: &Manipulator) -> Self {
-        Self::new(m, BodyId::Platform, m.centroid_local(), 0)
+        Self::new(m, BodyId::Platform, m.centroid_local(), Leg::One)
     }
 
     /// The rotating terms.
