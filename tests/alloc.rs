@@ -152,7 +152,7 @@ fn fk_velocity_and_dynamics_steps_allocate_nothing() {
                 Ok(a) => a,
                 Err(e) => return Err((n, e)),
             };
-            checksum += acc[0] + acc2[1] + sol.lambda[0] + ev.vel.kin.s;
+            checksum += acc[0] + acc2[1] + sol.lambda[0] + ev.vel.kin.s();
             prev = ev.config;
         }
         Ok(black_box(checksum))

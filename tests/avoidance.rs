@@ -89,12 +89,19 @@ fn servo_imposes_its_alpha_acceleration_exactly_and_leaves_tracking_untouched() 
         let out = servo.compute(&input).unwrap();
         let vel = &eval.vel;
         // The achieved α̈ = Jα·θ̈ + [J̇qθ·θ̇]α against the command, rebuilt here from the law.
-        let j_alpha = vel.kin.j_phi_theta.row(3);
+        let j_alpha = vel.kin.j_phi_theta().row(3);
         let alpha_ddot = (j_alpha * out.theta_ddot)[0] + vel.rates.jdot_q_theta_theta_dot[6];
         let alpha_dot = (j_alpha * td)[0];
-        let pc = model.centroid().position(&vel.kin.trig);
-        let ridge =
-            nearest_ridge(&m, WorkingMode::PAPER, pc, q.alpha, vel.kin.s.signum(), 720).unwrap();
+        let pc = model.centroid().position(&vel.kin.trig());
+        let ridge = nearest_ridge(
+            &m,
+            WorkingMode::PAPER,
+            pc,
+            q.alpha,
+            vel.kin.s().signum(),
+            720,
+        )
+        .unwrap();
         let rate_cmd =
             (servo.ka() * rrr3::geometry::wrap_angle(ridge.alpha_rad - q.alpha)).clamp(-5.0, 5.0);
         let cmd = servo.kd() * (rate_cmd - alpha_dot);
@@ -113,7 +120,7 @@ fn servo_imposes_its_alpha_acceleration_exactly_and_leaves_tracking_untouched() 
         let got = vel.j1 * out.theta_ddot;
         assert!((got - h1).norm() <= 1e-9 * h1.norm().max(1.0), "state {k}");
         // The orientation torque lies along Mθ·n with J1·n = 0.
-        let n = eval.reduced.m_theta.try_inverse().unwrap() * out.tau_s;
+        let n = eval.reduced.m_theta().try_inverse().unwrap() * out.tau_s;
         assert!((vel.j1 * n).norm() <= 1e-12 * n.norm().max(1e-300) * vel.j1.norm());
         // τ = Mθ·θ̈ + Cθ·θ̇.
         let tau = eval.reduced.inverse(&out.theta_ddot);
@@ -134,8 +141,8 @@ fn servo_at_k_zero_freezes_the_orientation() {
         let eval = evaluated(&model, &q, &td);
         let out = servo.compute(&input(&model, &eval, &td, k, 0.0)).unwrap();
         let vel = &eval.vel;
-        let a =
-            (vel.kin.j_phi_theta.row(3) * out.theta_ddot)[0] + vel.rates.jdot_q_theta_theta_dot[6];
+        let a = (vel.kin.j_phi_theta().row(3) * out.theta_ddot)[0]
+            + vel.rates.jdot_q_theta_theta_dot[6];
         assert!(a.abs() <= 1e-9, "state {k}: α̈ = {a}");
     }
 }
@@ -235,7 +242,7 @@ fn planned_follows_its_plan_on_the_full_task() {
         let t = 0.137 * k as f64;
         let out = ctl.compute(&input(&model, &eval, &td, k, t)).unwrap();
         let vel = &eval.vel;
-        let j_alpha = vel.kin.j_phi_theta.row(3);
+        let j_alpha = vel.kin.j_phi_theta().row(3);
         let a = plan.at(t);
         let g = Gains::paper();
         let want = a.accel_rad_s2

@@ -26,12 +26,14 @@ use std::ops::Range;
 use nalgebra::{Matrix3, Vector2, Vector3};
 use proptest::prelude::*;
 use proptest::test_runner::FileFailurePersistence;
-use rrr3::dynamics::{DynamicsError, Matrix7, Model, StepEval, Vector7};
+use rrr3::control::{ControlError, ControlInput, ControlOutput, Controller, Reference};
+use rrr3::dynamics::{DynamicsError, Matrix7, Model, Vector7};
 use rrr3::geometry::closure::{self, loop_residual, singularity_s};
 use rrr3::geometry::{
     BranchOptions, Configuration, GeometryError, Leg, Manipulator, Pose, PotentialScale, Trig,
     WorkingMode, follow_branch, inverse_kinematics,
 };
+use rrr3::sim::{Integrator, RunSettings, Simulation, StopReason};
 use rrr3::velocity::{BodyId, Kinematics, VelocityError};
 
 // ---------------------------------------------------------------------------------------------
@@ -108,7 +110,7 @@ fn configuration() -> impl Strategy<Value = Configuration> {
             )
             .ok()?;
             let kin = Kinematics::new(&m, &q).ok()?;
-            (kin.s.abs() >= S_MIN && kin.type_i_measure() >= TYPE_I_MIN).then_some(q)
+            (kin.s().abs() >= S_MIN && kin.type_i_measure() >= TYPE_I_MIN).then_some(q)
         },
     )
 }
@@ -191,7 +193,7 @@ fn m_theta_at(model: &Model, base: &Configuration, theta: &Vector3<f64>) -> Matr
         .unwrap_or_else(|e| panic!("FK from {base:?} to {theta:?}: {e}"));
     let kin = Kinematics::new(m, &q).expect("regular");
     let rates = kin.rates(m, &Vector3::zeros());
-    model.reduced(&kin, &rates).m_theta
+    *model.reduced(&kin, &rates).m_theta()
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -210,13 +212,13 @@ proptest! {
         let rates = kin.rates(m, &Vector3::zeros());
         let i_min = min_inertia(&model);
 
-        let mm = model.mass_matrix(&kin.trig);
+        let mm = model.mass_matrix(&kin.trig());
         prop_assert!((mm - mm.transpose()).amax() <= ROUNDING * mm.amax());
         let lmin = mm.symmetric_eigenvalues().min();
         prop_assert!(lmin >= i_min * (1.0 - ROUNDING) - ROUNDING * mm.amax(), "λmin(M) = {lmin:e}");
 
         for red in [model.reduced(&kin, &rates), model.reduced_from_full(&kin, &rates)] {
-            let mt = red.m_theta;
+            let mt = red.m_theta();
             prop_assert!((mt - mt.transpose()).amax() <= ROUNDING * mt.amax());
             let sym = (mt + mt.transpose()) * 0.5;
             let lmin = sym.symmetric_eigenvalues().min();
@@ -267,12 +269,12 @@ proptest! {
         let kin = Kinematics::new(m, &q).unwrap();
         let rates = kin.rates(m, &td);
         let qd = rates.q_dot;
-        let (c, m_dot) = christoffel_matrix(&model, &kin.trig, &qd);
-        let scale: f64 = (0..7).map(|k| model.dmass_dq(&kin.trig, k).amax() * qd[k].abs()).sum();
+        let (c, m_dot) = christoffel_matrix(&model, &kin.trig(), &qd);
+        let scale: f64 = (0..7).map(|k| model.dmass_dq(&kin.trig(), k).amax() * qd[k].abs()).sum();
         let n = m_dot - c * 2.0;
         prop_assert!((n + n.transpose()).amax() <= ROUNDING * scale);
         prop_assert!(x.dot(&(n * x)).abs() <= ROUNDING * scale * x.norm_squared());
-        let cq = model.coriolis_christoffel(&kin.trig, &qd);
+        let cq = model.coriolis_christoffel(&kin.trig(), &qd);
         prop_assert!((c * qd - cq).amax() <= ROUNDING * scale * qd.amax());
     }
 
@@ -284,9 +286,9 @@ proptest! {
         let m = model.manipulator();
         let kin = Kinematics::new(m, &q).unwrap();
         let qd = kin.rates(m, &td).q_dot;
-        let a = model.coriolis_christoffel(&kin.trig, &qd);
-        let b = model.coriolis_planar(&kin.trig, &qd);
-        let scale = model.mass_matrix(&kin.trig).amax() * qd.amax().powi(2);
+        let a = model.coriolis_christoffel(&kin.trig(), &qd);
+        let b = model.coriolis_planar(&kin.trig(), &qd);
+        let scale = model.mass_matrix(&kin.trig()).amax() * qd.amax().powi(2);
         prop_assert!((a - b).amax() <= ROUNDING * scale, "{:e} vs scale {scale:e}", (a - b).amax());
     }
 
@@ -300,17 +302,17 @@ proptest! {
         let rates = kin.rates(m, &td);
         let fast = model.reduced(&kin, &rates);
         let full = model.reduced_from_full(&kin, &rates);
-        let mm = model.mass_matrix(&kin.trig);
+        let mm = model.mass_matrix(&kin.trig());
         let jq = kin.j_q_theta().amax();
-        prop_assert!((fast.m_theta - full.m_theta).amax() <= ROUNDING * full.m_theta.amax());
+        prop_assert!((fast.m_theta() - full.m_theta()).amax() <= ROUNDING * full.m_theta().amax());
         let c_scale = mm.amax() * jq * jq * rates.q_dot.amax().powi(2)
             + mm.amax() * rates.jdot_q_theta_theta_dot.amax() * jq;
         prop_assert!(
-            (fast.c_theta_theta_dot - full.c_theta_theta_dot).amax() <= ROUNDING * c_scale,
-            "{:e} vs scale {c_scale:e}", (fast.c_theta_theta_dot - full.c_theta_theta_dot).amax()
+            (fast.c_theta_theta_dot() - full.c_theta_theta_dot()).amax() <= ROUNDING * c_scale,
+            "{:e} vs scale {c_scale:e}", (fast.c_theta_theta_dot() - full.c_theta_theta_dot()).amax()
         );
-        prop_assert_eq!(fast.s, kin.s);
-        let e_full = model.kinetic_energy_full(&kin.trig, &rates.q_dot);
+        prop_assert_eq!(fast.s(), kin.s());
+        let e_full = model.kinetic_energy_full(&kin.trig(), &rates.q_dot);
         prop_assert!((fast.kinetic_energy(&td) - e_full).abs() <= ROUNDING * e_full);
     }
 
@@ -337,12 +339,12 @@ proptest! {
             .into_iter()
             .map(|leg| Model::with_platform_leg(m.clone(), leg).reduced(&kin, &rates))
             .collect();
-        let mt_scale = reds[0].m_theta.amax();
+        let mt_scale = reds[0].m_theta().amax();
         let c_scale = mt_scale * rates.q_dot.amax().powi(2)
             + mt_scale * rates.jdot_q_theta_theta_dot.amax();
         for r in &reds[1..] {
-            prop_assert!((r.m_theta - reds[0].m_theta).amax() <= ROUNDING * mt_scale);
-            prop_assert!((r.c_theta_theta_dot - reds[0].c_theta_theta_dot).amax() <= ROUNDING * c_scale);
+            prop_assert!((r.m_theta() - reds[0].m_theta()).amax() <= ROUNDING * mt_scale);
+            prop_assert!((r.c_theta_theta_dot() - reds[0].c_theta_theta_dot()).amax() <= ROUNDING * c_scale);
         }
     }
 
@@ -389,21 +391,21 @@ proptest! {
         let scale = PotentialScale::default();
         let kin = Kinematics::new(m, &q).unwrap();
         // A step well inside the fold's distance ~S² (see LAGRANGE_H).
-        let theta = q.theta + step * (EVALUATE_STEP * kin.s * kin.s);
+        let theta = q.theta + step * (EVALUATE_STEP * kin.s() * kin.s());
         let a = model.evaluate(&q, &theta, &td, scale, &opts).unwrap();
         let b = model.evaluate_from(&kin, &theta, &td, scale, &opts).unwrap();
         prop_assert_eq!(a.config.theta, b.config.theta);
-        let inv = a.vel.kin.j_eta_phi.try_inverse().unwrap();
+        let inv = a.vel.kin.j_eta_phi().try_inverse().unwrap();
         let inv_norm = (0..4).map(|i| inv.row(i).abs().sum()).fold(0.0, f64::max);
         let dphi_bound = 2.0 * opts.tol_m * inv_norm + ROUNDING;
         let dphi = (a.config.phi_p() - b.config.phi_p()).amax();
         prop_assert!(dphi <= dphi_bound, "φ_p differ by {dphi:e} > {dphi_bound:e}");
         // Mθ moves with φ_p at a rate ≲ |Mθ|·|Jφθ|²/S² per radian (the fold scaling).
-        let rel = dphi_bound * (1.0 + a.vel.kin.j_phi_theta.amax()).powi(2) / (kin.s * kin.s) + ROUNDING;
-        let mt = a.reduced.m_theta.amax();
-        prop_assert!((a.reduced.m_theta - b.reduced.m_theta).amax() <= rel * mt);
+        let rel = dphi_bound * (1.0 + a.vel.kin.j_phi_theta().amax()).powi(2) / (kin.s() * kin.s()) + ROUNDING;
+        let mt = a.reduced.m_theta().amax();
+        prop_assert!((a.reduced.m_theta() - b.reduced.m_theta()).amax() <= rel * mt);
         let c_scale = mt * a.vel.rates.q_dot.amax().powi(2) + mt * a.vel.rates.jdot_q_theta_theta_dot.amax();
-        prop_assert!((a.reduced.c_theta_theta_dot - b.reduced.c_theta_theta_dot).amax() <= rel * c_scale);
+        prop_assert!((a.reduced.c_theta_theta_dot() - b.reduced.c_theta_theta_dot()).amax() <= rel * c_scale);
     }
 
     /// `Cθ·θ̇` equals Lagrange's equations on the reduced kinetic energy
@@ -417,13 +419,13 @@ proptest! {
         let m = model.manipulator();
         let kin = Kinematics::new(m, &q).unwrap();
         let red = model.reduced(&kin, &kin.rates(m, &td));
-        let s2 = kin.s * kin.s;
+        let s2 = kin.s() * kin.s();
         let h = LAGRANGE_H * s2;
         // Richardson: the h² terms of the two central differences cancel.
         let fd = (lagrange_fd(&model, &q, &td, 0.5 * h) * 4.0 - lagrange_fd(&model, &q, &td, h)) / 3.0;
-        let scale = red.m_theta.amax() * td.amax().powi(2) / s2;
-        let err = (fd - red.c_theta_theta_dot).amax();
-        prop_assert!(err <= LAGRANGE_TOL * scale, "|FD − Cθθ̇| = {err:e}, scale {scale:e}, S = {}", kin.s);
+        let scale = red.m_theta().amax() * td.amax().powi(2) / s2;
+        let err = (fd - red.c_theta_theta_dot()).amax();
+        prop_assert!(err <= LAGRANGE_TOL * scale, "|FD − Cθθ̇| = {err:e}, scale {scale:e}, S = {}", kin.s());
     }
 }
 
@@ -478,10 +480,10 @@ fn check_multipliers(
     let red = model.reduced(&kin, &rates);
     let acc = red.forward(tau).unwrap();
     // Scale of θ̈: |Mθ⁻¹|·|τ − Cθθ̇|.
-    let inv = red.m_theta.try_inverse().unwrap();
-    let acc_scale = inv.amax() * (tau - red.c_theta_theta_dot).amax();
+    let inv = red.m_theta().try_inverse().unwrap();
+    let acc_scale = inv.amax() * (tau - red.c_theta_theta_dot()).amax();
     prop_assert!(
-        (red.inverse(&acc) - tau).amax() <= SOLVE * (tau.amax() + red.c_theta_theta_dot.amax())
+        (red.inverse(&acc) - tau).amax() <= SOLVE * (tau.amax() + red.c_theta_theta_dot().amax())
     );
 
     let sol = model.multipliers(&kin, &rates, tau).unwrap();
@@ -504,7 +506,7 @@ fn check_multipliers(
     prop_assert!(res.amax() <= SOLVE * c_scale, "Jηq q̈ + J̇ηq q̇ = {res:?}");
 
     // Platform: I_p·α̈ = Σ (p_i − pc) × f_i.
-    let t = &kin.trig;
+    let t = &kin.trig();
     let f = sol.joint_force_on_platform_n;
     let pc = closure::centroid(m, t);
     let ip = m.spec().platform_body.inertia_kg_m2;
@@ -551,27 +553,23 @@ fn check_multipliers(
 // ---------------------------------------------------------------------------------------------
 // Free and forced motion.
 
-/// The derivative of the RK4 state `(θ, θ̇, W)`: `(θ̇, θ̈, τ·θ̇)`.
-type Deriv = (Vector3<f64>, Vector3<f64>, f64);
+/// An open-loop "controller": it applies `τ(t)` whatever the state, so that the runner's
+/// RK4 integrates the plant under a known torque.
+struct OpenLoop<F>(F);
 
-/// One evaluation of the dynamics at a state: the derivative of `(θ, θ̇, W)` and the step
-/// evaluation (whose configuration becomes the next accepted one).
-fn derivative(
-    model: &Model,
-    prev: &Configuration,
-    theta: &Vector3<f64>,
-    theta_dot: &Vector3<f64>,
-    tau: &Vector3<f64>,
-) -> Result<(Deriv, StepEval), DynamicsError> {
-    let ev = model.evaluate(
-        prev,
-        theta,
-        theta_dot,
-        PotentialScale::default(),
-        &BranchOptions::default(),
-    )?;
-    let acc = ev.reduced.forward(tau)?;
-    Ok(((*theta_dot, acc, tau.dot(theta_dot)), ev))
+impl<F: Fn(f64) -> Vector3<f64> + Send + Sync> Controller for OpenLoop<F> {
+    fn name(&self) -> &'static str {
+        "open-loop"
+    }
+    fn compute(&self, input: &ControlInput<'_>) -> Result<ControlOutput, ControlError> {
+        Ok(ControlOutput {
+            tau: (self.0)(input.t_s),
+            tau_s: Vector3::zeros(),
+            theta_ddot: Vector3::zeros(),
+            error: Vector2::zeros(),
+            error_rate: Vector2::zeros(),
+        })
+    }
 }
 
 /// What a run reports.
@@ -590,65 +588,64 @@ struct Run {
     max_energy_form_gap_j: f64,
 }
 
-/// Fixed-step classical RK4 on `(θ, θ̇, W)` with branch-following FK at every stage
-/// ([`Model::evaluate`] from the last accepted configuration).
-///
-/// This is a stand-in: it moves to the sim layer's integrator (rrr3-sim) once that exists.
+/// The runner's fixed-step RK4 on `(θ, θ̇, W)` (branch-following FK at every stage) under
+/// the open-loop torque `tau`, from `q0` at rates `theta_dot0`, every step recorded; the
+/// invariants are read from the records.
 fn rk4_run(
     model: &Model,
     q0: &Configuration,
     theta_dot0: &Vector3<f64>,
-    tau: impl Fn(f64) -> Vector3<f64>,
+    tau: impl Fn(f64) -> Vector3<f64> + Send + Sync + 'static,
     dt: f64,
     steps: usize,
 ) -> Run {
     let m = model.manipulator();
-    let mut accepted = *q0;
-    let mut th = q0.theta;
-    let mut thd = *theta_dot0;
-    let mut work = 0.0;
+    let settings = RunSettings {
+        integrator: Integrator::Rk4 { dt_s: dt },
+        duration_s: steps as f64 * dt,
+        record_every: Some(1),
+        ..RunSettings::paper()
+    };
+    let sim = Simulation::new(
+        model.clone(),
+        Box::new(OpenLoop(tau)),
+        Reference::paper_circle(),
+        WorkingMode::of(q0),
+        closure::pose_of(m, q0),
+        *theta_dot0,
+        None,
+        settings,
+    )
+    .expect("the start is reachable");
+    let result = sim.run();
+    assert_eq!(
+        result.stop,
+        StopReason::Completed,
+        "{}",
+        result.stop.describe()
+    );
+    assert_eq!(result.records.len(), steps + 1, "every step recorded");
+    let e0 = result.records[0].kinetic_energy_j;
     let mut run = Run {
         max_power_balance_error_j: 0.0,
-        initial_energy_j: f64::NAN,
+        initial_energy_j: e0,
         max_energy_change_j: 0.0,
         max_loop_residual_m: 0.0,
         min_abs_s: f64::INFINITY,
         max_energy_form_gap_j: 0.0,
     };
-    for n in 0..=steps {
-        let t = n as f64 * dt;
-        let (k1, ev) = derivative(model, &accepted, &th, &thd, &tau(t))
-            .unwrap_or_else(|e| panic!("t = {t:.4} s: {e}"));
-        // The state at t_n: record invariants.
-        accepted = ev.config;
-        let energy = ev.reduced.kinetic_energy(&thd);
-        if n == 0 {
-            run.initial_energy_j = energy;
-        }
-        let e0 = run.initial_energy_j;
+    for r in &result.records {
+        let energy = r.kinetic_energy_j;
         run.max_energy_change_j = run.max_energy_change_j.max((energy - e0).abs());
         run.max_power_balance_error_j = run
             .max_power_balance_error_j
-            .max((energy - e0 - work).abs());
-        run.max_loop_residual_m = run.max_loop_residual_m.max(loop_residual(m, &accepted));
-        run.min_abs_s = run.min_abs_s.min(ev.vel.kin.s.abs());
-        let e_full = model.kinetic_energy_full(&ev.vel.kin.trig, &ev.vel.rates.q_dot);
+            .max((energy - e0 - r.work_j).abs());
+        run.max_loop_residual_m = run.max_loop_residual_m.max(loop_residual(m, &r.config));
+        run.min_abs_s = run.min_abs_s.min(r.s.abs());
+        let kin = Kinematics::new(m, &r.config).expect("regular along the run");
+        let rates = kin.rates(m, &r.theta_dot);
+        let e_full = model.kinetic_energy_full(kin.trig(), &rates.q_dot);
         run.max_energy_form_gap_j = run.max_energy_form_gap_j.max((energy - e_full).abs());
-        if n == steps {
-            break;
-        }
-        let stage = |c: f64, k: &Deriv| {
-            let (th_s, thd_s) = (th + k.0 * (c * dt), thd + k.1 * (c * dt));
-            derivative(model, &accepted, &th_s, &thd_s, &tau(t + c * dt))
-                .map(|(d, _)| d)
-                .unwrap_or_else(|e| panic!("t = {t:.4} s: {e}"))
-        };
-        let k2 = stage(0.5, &k1);
-        let k3 = stage(0.5, &k2);
-        let k4 = stage(1.0, &k3);
-        th += (k1.0 + (k2.0 + k3.0) * 2.0 + k4.0) * (dt / 6.0);
-        thd += (k1.1 + (k2.1 + k3.1) * 2.0 + k4.1) * (dt / 6.0);
-        work += (k1.2 + 2.0 * (k2.2 + k3.2) + k4.2) * (dt / 6.0);
     }
     run
 }
@@ -818,12 +815,12 @@ fn singular_configurations_give_typed_errors_never_nan() {
     match model.evaluate(&q_regular, &qs.theta, &td, PotentialScale::default(), &opts) {
         Err(e) => assert!(!e.to_string().is_empty()),
         Ok(ev) => {
-            assert!(ev.vel.kin.s.abs() >= opts.s_threshold);
+            assert!(ev.vel.kin.s().abs() >= opts.s_threshold);
             assert!(
                 ev.reduced
-                    .m_theta
+                    .m_theta()
                     .iter()
-                    .chain(ev.reduced.c_theta_theta_dot.iter())
+                    .chain(ev.reduced.c_theta_theta_dot().iter())
                     .all(|v| v.is_finite())
             );
         }
@@ -850,10 +847,10 @@ fn singular_configurations_give_typed_errors_never_nan() {
         .theta;
         match model.evaluate(&prev, &th, &td, PotentialScale::default(), &opts) {
             Ok(ev) => {
-                min_s = min_s.min(ev.vel.kin.s.abs());
-                assert!(ev.vel.kin.s.abs() >= opts.s_threshold);
-                assert!(ev.reduced.m_theta.iter().all(|v| v.is_finite()));
-                assert!(ev.reduced.c_theta_theta_dot.iter().all(|v| v.is_finite()));
+                min_s = min_s.min(ev.vel.kin.s().abs());
+                assert!(ev.vel.kin.s().abs() >= opts.s_threshold);
+                assert!(ev.reduced.m_theta().iter().all(|v| v.is_finite()));
+                assert!(ev.reduced.c_theta_theta_dot().iter().all(|v| v.is_finite()));
                 let tau = Vector3::new(0.1, 0.0, -0.1);
                 match ev.reduced.forward(&tau) {
                     Ok(acc) => assert!(acc.iter().all(|v| v.is_finite())),
@@ -899,10 +896,10 @@ fn paper_start_reduced_model_is_regular() {
     let (m, q0) = rrr3::reference::paper_start();
     let model = Model::new(m.clone());
     let kin = Kinematics::new(&m, &q0).unwrap();
-    assert!(kin.s.abs() > 1.0 && kin.type_i_measure() > 0.5);
+    assert!(kin.s().abs() > 1.0 && kin.type_i_measure() > 0.5);
     let td = Vector3::new(0.3, -0.2, 0.5);
     let red = model.reduced(&kin, &kin.rates(&m, &td));
-    assert!(red.m_theta.cholesky().is_some());
+    assert!(red.m_theta().cholesky().is_some());
     check_multipliers(&model, &q0, &td, &Vector3::new(0.1, 0.0, -0.1)).unwrap();
 }
 

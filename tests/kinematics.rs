@@ -308,15 +308,15 @@ fn check_closure_invariants_hold(
     // A perturbation δA of size c·n·ε·‖A‖ moves det A by at most ‖adj A‖·‖δA‖ ≤ ‖A‖³·‖δA‖
     // (Frobenius norms): 16ε·‖A‖_F⁴ with n = 4. S itself is rounded to a few ulps of its
     // two unit-bounded products: 8ε, times a·r³.
-    let a_f = kin.j_eta_phi.norm();
+    let a_f = kin.j_eta_phi().norm();
     let tol_det = 16.0 * EPS * a_f.powi(4) + 8.0 * EPS * m.det_scale();
-    let expected = -m.a() * m.r(0).powi(3) * kin.s;
+    let expected = -m.a() * m.r(0).powi(3) * kin.s();
     prop_assert!(
         (m.det_scale() - m.a() * m.r(0) * m.r(1) * m.r(2)).abs() <= 4.0 * EPS * m.det_scale()
     );
     for (name, det) in [
         ("Kinematics", kin.det_j_eta_phi()),
-        ("nalgebra", kin.j_eta_phi.determinant()),
+        ("nalgebra", kin.j_eta_phi().determinant()),
     ] {
         prop_assert!(
             (det - expected).abs() <= tol_det,
@@ -331,7 +331,10 @@ fn check_closure_invariants_hold(
         jqt.fixed_view::<3, 3>(0, 0).into_owned(),
         nalgebra::Matrix3::identity()
     );
-    prop_assert_eq!(jqt.fixed_view::<4, 3>(3, 0).into_owned(), kin.j_phi_theta);
+    prop_assert_eq!(
+        jqt.fixed_view::<4, 3>(3, 0).into_owned(),
+        *kin.j_phi_theta()
+    );
     Ok(())
 }
 
@@ -465,8 +468,8 @@ fn check_platform_points_agree_through_every_leg(
         .into_iter()
         .map(|l| PointChain::new(&m, BodyId::Platform, local, l))
         .collect();
-    let pos: Vec<[f64; 2]> = chains.iter().map(|c| c.position(&kin.trig)).collect();
-    let jpq: Vec<SMatrix<f64, 2, 7>> = chains.iter().map(|c| c.jacobian(&kin.trig)).collect();
+    let pos: Vec<[f64; 2]> = chains.iter().map(|c| c.position(&kin.trig())).collect();
+    let jpq: Vec<SMatrix<f64, 2, 7>> = chains.iter().map(|c| c.jacobian(&kin.trig())).collect();
     let jt: Vec<_> = jpq.iter().map(|j| j * jqt).collect();
     let pos_tol = 2.0 * eta_roundoff(&m);
     let scale = jpq
@@ -495,13 +498,13 @@ fn check_platform_points_agree_through_every_leg(
     // The platform's own vertex p_i through leg i is `vertex_through_leg`.
     for i in 0..3 {
         let v = m.vertex(i);
-        let p = PointChain::new(&m, BodyId::Platform, v, Leg::ALL[i]).position(&kin.trig);
-        let e = closure::vertex_through_leg(&m, &kin.trig, i);
+        let p = PointChain::new(&m, BodyId::Platform, v, Leg::ALL[i]).position(&kin.trig());
+        let e = closure::vertex_through_leg(&m, &kin.trig(), i);
         prop_assert!((p[0] - e[0]).abs() <= pos_tol && (p[1] - e[1]).abs() <= pos_tol);
     }
     // The centroid chain is the centroid.
-    let c = PointChain::centroid(&m).position(&kin.trig);
-    let e = centroid(&m, &kin.trig);
+    let c = PointChain::centroid(&m).position(&kin.trig());
+    let e = centroid(&m, &kin.trig());
     prop_assert!((c[0] - e[0]).abs() <= pos_tol && (c[1] - e[1]).abs() <= pos_tol);
     Ok(())
 }
@@ -588,7 +591,7 @@ fn check_j_phi_theta_matches_fd_of_branch_following(
         let fd = central_diff(f, H_FK);
         check_fd(
             &format!("Jφθ column {k}"),
-            &kin.j_phi_theta.column(k).into_owned(),
+            &kin.j_phi_theta().column(k).into_owned(),
             &fd,
             cond.phi_noise,
             H_FK,
@@ -723,7 +726,7 @@ fn check_ds_dtheta_and_dp_dtheta_match_fd_of_branch_following(
             H_FK,
         )?;
         prop_assert!(
-            (kin.potential(&m, scale) - k * kin.s.abs()).abs() <= 2.0 * EPS * k * kin.s.abs()
+            (kin.potential(&m, scale) - k * kin.s().abs()).abs() <= 2.0 * EPS * k * kin.s().abs()
         );
     }
     prop_assert!((m.det_scale() - PotentialScale::DetJEtaPhi.factor(&m)).abs() == 0.0);
@@ -1331,11 +1334,11 @@ fn near_singular_configuration_is_refused() {
     // Just outside the threshold the Jacobians exist and still satisfy eq. 36 and Jηq·Jqθ = 0.
     let (qf, sf) = q_far.expect("bisection passes through 1e3..1e5 × threshold");
     let kin = Kinematics::new(&m, &qf).unwrap();
-    assert_eq!(kin.s, sf);
+    assert_eq!(kin.s(), sf);
     let expected = -m.det_scale() * sf;
     assert!(
         (kin.det_j_eta_phi() - expected).abs()
-            <= 16.0 * EPS * kin.j_eta_phi.norm().powi(4) + 8.0 * EPS * m.det_scale()
+            <= 16.0 * EPS * kin.j_eta_phi().norm().powi(4) + 8.0 * EPS * m.det_scale()
     );
     let prod = kin.j_eta_q() * kin.j_q_theta();
     let scale = (kin.j_eta_q().abs() * kin.j_q_theta().abs()).max();

@@ -33,3 +33,10 @@ pub use path::{
     PathAlphaMap, PathPoint, path_alpha_map, path_distance_at, path_points, path_points_uniform,
 };
 pub use rrr3_geometry::OrientationIk;
+
+/// The layers below, re-exported so a dependent of this crate alone need not match their
+/// versions by hand.
+pub use {rrr3_control, rrr3_geometry};
+/// The lower-layer types in this crate's signatures.
+pub use rrr3_control::{AlphaPlan, ControlError, Reference};
+pub use rrr3_geometry::{Manipulator, WorkingMode};

@@ -72,7 +72,7 @@ pub trait Controller: Send + Sync {
 }
 
 pub(crate) fn tracking_terms(input: &ControlInput<'_>) -> (Vector2<f64>, Vector2<f64>) {
-    let pc = input.model.centroid().position(&input.eval.vel.kin.trig);
+    let pc = input.model.centroid().position(&input.eval.vel.kin.trig());
     let e = Vector2::new(pc[0], pc[1]) - input.reference.r;
     let ed = input.eval.vel.j1 * input.theta_dot - input.reference.v;
     (e, ed)
@@ -108,7 +108,7 @@ pub(crate) fn tracking_acceleration(
         .filter(|_| det.abs() > 1e-14 * scale)
         .ok_or(ControlError::TaskSingular {
             det,
-            s_value: input.eval.vel.kin.s,
+            s_value: input.eval.vel.kin.s(),
         })?;
     let pinv = j1.transpose() * inv;
     Ok(Tracking {
@@ -212,7 +212,7 @@ impl Controller for LogBarrier {
     }
     fn compute(&self, input: &ControlInput<'_>) -> Result<ControlOutput, ControlError> {
         let kin = &input.eval.vel.kin;
-        let grad = kin.ds_dtheta() / kin.s;
+        let grad = kin.ds_dtheta() / kin.s();
         let tau_s = grad.transpose() * (self.k_nm * self.scale.factor(input.model.manipulator()));
         task_priority(input, &self.gains, tau_s, self.null_damping_per_s)
     }
@@ -293,7 +293,7 @@ impl Controller for Planned {
     fn compute(&self, input: &ControlInput<'_>) -> Result<ControlOutput, ControlError> {
         let mut out = orientation_task(input, &self.gains, &self.plan.at(input.t_s))?;
         let t = tracking_acceleration(input, &self.gains)?;
-        out.tau_s = input.eval.reduced.m_theta * (out.theta_ddot - t.acc);
+        out.tau_s = input.eval.reduced.m_theta() * (out.theta_ddot - t.acc);
         Ok(out)
     }
 }
@@ -306,7 +306,7 @@ fn orientation_task(
 ) -> Result<ControlOutput, ControlError> {
     let vel = &input.eval.vel;
     let (e, ed) = tracking_terms(input);
-    let j_alpha = vel.kin.j_phi_theta.row(3);
+    let j_alpha = vel.kin.j_phi_theta().row(3);
     let mut j = Matrix3::zeros();
     j.fixed_view_mut::<2, 3>(0, 0).copy_from(&vel.j1);
     j.row_mut(2).copy_from(&j_alpha);
@@ -329,7 +329,7 @@ fn orientation_task(
         .filter(|x| x.iter().all(|v| v.is_finite()))
         .ok_or(ControlError::TaskSingular {
             det,
-            s_value: vel.kin.s,
+            s_value: vel.kin.s(),
         })?;
     Ok(ControlOutput {
         tau: input.eval.reduced.inverse(&theta_ddot),

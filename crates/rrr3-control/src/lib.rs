@@ -35,3 +35,10 @@ pub use error::ControlError;
 pub use plan::{AlphaPlan, AlphaRef};
 pub use reference::{Primitive, RefPoint, Reference, Segment, Side, Spline, TimeScaling};
 pub use servo::{Ridge, Servo, nearest_ridge};
+
+/// The layers below and the linear algebra, re-exported so a dependent of this crate alone
+/// need not match their versions by hand.
+pub use {nalgebra, rrr3_dynamics, rrr3_geometry};
+/// The lower-layer types in this crate's signatures.
+pub use rrr3_dynamics::{DynamicsError, Model, StepEval};
+pub use rrr3_geometry::{Manipulator, PotentialScale, WorkingMode};

@@ -147,13 +147,13 @@ impl Controller for Servo {
         let n_norm = n.norm();
         let singular = || ControlError::TaskSingular {
             det: n_norm,
-            s_value: vel.kin.s,
+            s_value: vel.kin.s(),
         };
         if !(n_norm > 0.0) {
             return Err(singular());
         }
         let n = n / n_norm;
-        let j_alpha = vel.kin.j_phi_theta.row(3);
+        let j_alpha = vel.kin.j_phi_theta().row(3);
         let jan = (j_alpha * n)[0];
         if !(jan.abs() > 1e-12 * j_alpha.norm()) {
             return Err(singular());
@@ -161,14 +161,14 @@ impl Controller for Servo {
         let alpha = input.eval.config.alpha;
         let alpha_dot = (j_alpha * input.theta_dot)[0];
         let alpha_ddot_cmd = if self.k_nm > 0.0 {
-            let pc = input.model.centroid().position(&vel.kin.trig);
-            let mode = WorkingMode::of_trig(&vel.kin.trig);
+            let pc = input.model.centroid().position(&vel.kin.trig());
+            let mode = WorkingMode::of_trig(&vel.kin.trig());
             let target = nearest_ridge(
                 input.model.manipulator(),
                 mode,
                 pc,
                 alpha,
-                vel.kin.s.signum(),
+                vel.kin.s().signum(),
                 self.scan_points,
             )
             .map_or(alpha, |r| r.alpha_rad);
@@ -185,7 +185,7 @@ impl Controller for Servo {
         let red = &input.eval.reduced;
         Ok(ControlOutput {
             tau: red.inverse(&theta_ddot),
-            tau_s: red.m_theta * extra,
+            tau_s: red.m_theta() * extra,
             theta_ddot,
             error: e,
             error_rate: ed,

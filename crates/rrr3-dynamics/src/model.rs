@@ -39,14 +39,14 @@ pub struct Model {
 }
 
 /// The reduced model `Mθ·θ̈ + Cθ·θ̇ = τ` at one state (eq. 26), with Mθ factored once.
+///
+/// Read-only: the Cholesky factor belongs to Mθ, so neither can change alone (build a new
+/// one with [`Reduced::new`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Reduced {
-    /// `Mθ = Jqθᵀ·M·Jqθ` (3×3).
-    pub m_theta: Matrix3<f64>,
-    /// `Cθ·θ̇ = Jqθᵀ·(M·J̇qθ·θ̇ + C·q̇)`.
-    pub c_theta_theta_dot: Vector3<f64>,
-    /// S at the configuration (carried into errors).
-    pub s: f64,
+    m_theta: Matrix3<f64>,
+    c_theta_theta_dot: Vector3<f64>,
+    s: f64,
     /// Lower Cholesky factor of Mθ (valid when `positive_definite`).
     chol: [f64; 6],
     positive_definite: bool,
@@ -77,6 +77,24 @@ impl Reduced {
             chol: [l00, l10, l11, l20, l21, l22],
             positive_definite,
         }
+    }
+
+    /// `Mθ = Jqθᵀ·M·Jqθ` (3×3).
+    #[inline]
+    pub fn m_theta(&self) -> &Matrix3<f64> {
+        &self.m_theta
+    }
+
+    /// `Cθ·θ̇ = Jqθᵀ·(M·J̇qθ·θ̇ + C·q̇)`.
+    #[inline]
+    pub fn c_theta_theta_dot(&self) -> &Vector3<f64> {
+        &self.c_theta_theta_dot
+    }
+
+    /// S at the configuration (carried into errors).
+    #[inline]
+    pub fn s(&self) -> f64 {
+        self.s
     }
 
     /// Whether Mθ is (numerically) positive definite.
@@ -275,12 +293,12 @@ impl Model {
     /// `Cθθ̇ = Jqθᵀ (M J̇qθθ̇ + C q̇)` (eq. 26). The reference for [`Model::reduced`].
     pub fn reduced_from_full(&self, kin: &Kinematics, rates: &Rates) -> Reduced {
         let jq = kin.j_q_theta();
-        let mm = self.mass_matrix(&kin.trig);
-        let c = self.coriolis_planar(&kin.trig, &rates.q_dot);
+        let mm = self.mass_matrix(&kin.trig());
+        let c = self.coriolis_planar(&kin.trig(), &rates.q_dot);
         Reduced::new(
             jq.transpose() * mm * jq,
             jq.transpose() * (mm * rates.jdot_q_theta_theta_dot + c),
-            kin.s,
+            kin.s(),
         )
     }
 
@@ -289,8 +307,8 @@ impl Model {
     /// `Cθθ̇ = Σ m Jvθᵀ a + I jωᵀ ω̇_bias`. The hot path.
     #[inline]
     pub fn reduced(&self, kin: &Kinematics, rates: &Rates) -> Reduced {
-        let t = &kin.trig;
-        let jpt = &kin.j_phi_theta;
+        let t = &kin.trig();
+        let jpt = &kin.j_phi_theta();
         // Rows of Jqθ: unit rows for θ, rows of Jφθ for φ and α.
         let mut rows = [[0.0; 3]; 7];
         for k in 0..3 {
@@ -352,7 +370,7 @@ impl Model {
             mt[1], mt[3], mt[4], //
             mt[2], mt[4], mt[5],
         );
-        Reduced::new(m_theta, Vector3::from(c), kin.s)
+        Reduced::new(m_theta, Vector3::from(c), kin.s())
     }
 
     /// Kinetic energy `½ q̇ᵀ M q̇` from the 7-coordinate model, joules.
@@ -375,7 +393,7 @@ impl Model {
         if !tau.iter().all(|v| v.is_finite()) {
             return Err(DynamicsError::NonFiniteInput { what: "tau" });
         }
-        let t = &kin.trig;
+        let t = &kin.trig();
         let mm = self.mass_matrix(t);
         let jq = kin.j_eta_q();
         let mut kkt = SMatrix::<f64, 11, 11>::zeros();
@@ -396,7 +414,7 @@ impl Model {
             .lu()
             .solve(&rhs)
             .filter(|x| x.iter().all(|v| v.is_finite()))
-            .ok_or(DynamicsError::Singular { s_value: kin.s })?;
+            .ok_or(DynamicsError::Singular { s_value: kin.s() })?;
         let q_ddot = Vector7::from_iterator(x.iter().take(7).copied());
         let lambda = Vector4::new(x[7], x[8], x[9], x[10]);
         // Virtual work λ12·δη12 + λ34·δη34 = Σ_cut f_i·(δp_i(platform) − δp_i(leg i)).
@@ -492,7 +510,7 @@ impl Model {
     ) -> Result<StepEval, DynamicsError> {
         check_state(theta, theta_dot)?;
         let (config, trig, fk) =
-            follow_branch_with(&self.manip, &prev.config, prev.predictor(), theta, opts)?;
+            follow_branch_with(&self.manip, &prev.config(), prev.predictor(), theta, opts)?;
         let kin = Kinematics::with_trig(&self.manip, &config, trig, opts.s_threshold)?;
         // Built field by field so the ~0.7 kB Kinematics is moved once, not three times.
         let rates = kin.rates(&self.manip, theta_dot);

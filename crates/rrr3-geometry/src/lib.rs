@@ -28,3 +28,7 @@ pub use fk::{
 };
 pub use ik::{OrientationIk, REACH_SLACK_M, inverse_kinematics, platform_vertices, vertex_offsets};
 pub use manipulator::{Body, MIN_BASE_AREA_RATIO, Manipulator, ManipulatorSpec};
+
+/// The linear algebra of every signature here, re-exported so a dependent need not match its
+/// version by hand.
+pub use nalgebra;

@@ -227,19 +227,19 @@ impl PyReduced {
     /// Mθ = Jqθᵀ·M·Jqθ (3×3), kg·m².
     #[getter]
     fn m_theta<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        array2(py, &self.inner.m_theta)
+        array2(py, &self.inner.m_theta())
     }
 
     /// Cθ·θ̇ = Jqθᵀ·(M·J̇qθ·θ̇ + C·q̇) (3,), N·m.
     #[getter]
     fn c_theta_theta_dot<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, self.inner.c_theta_theta_dot.as_slice())
+        array1(py, self.inner.c_theta_theta_dot().as_slice())
     }
 
     /// S at the configuration.
     #[getter]
     fn s(&self) -> f64 {
-        self.inner.s
+        self.inner.s()
     }
 
     /// Whether Mθ is (numerically) positive definite.
@@ -283,9 +283,9 @@ impl PyReduced {
     fn __repr__(&self) -> String {
         format!(
             "Reduced(m_theta={:?}, c_theta_theta_dot={:?}, s={})",
-            self.inner.m_theta.as_slice(),
-            self.inner.c_theta_theta_dot.as_slice(),
-            self.inner.s
+            self.inner.m_theta().as_slice(),
+            self.inner.c_theta_theta_dot().as_slice(),
+            self.inner.s()
         )
     }
 }

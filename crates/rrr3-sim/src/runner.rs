@@ -548,11 +548,18 @@ pub struct Simulation {
     pub blocked: Option<StopReason>,
 }
 
-struct Stage {
-    eval: StepEval,
-    ctrl: ControlOutput,
-    deriv: State,
-    kinetic_energy_j: f64,
+/// The closed loop evaluated at one instant: branch-following FK, the velocity set and the
+/// reduced model ([`StepEval`]), the control output, and the derivative of the state.
+#[derive(Debug, Clone)]
+pub struct Stage {
+    /// FK, velocity set and reduced model of the controller's model.
+    pub eval: StepEval,
+    /// What the controller applied (or held, under a zero-order hold).
+    pub ctrl: ControlOutput,
+    /// `(θ̇, θ̈, τ·θ̇)`, the derivative of [`State`].
+    pub deriv: State,
+    /// Kinetic energy of the plant, joules.
+    pub kinetic_energy_j: f64,
 }
 
 fn stop_from_dynamics(
@@ -731,6 +738,92 @@ impl Simulation {
         None
     }
 
+    /// The closed loop at `(t_s, y)`, FK followed from `hint` (a configuration near `y`'s, on
+    /// the branch to stay on: the last accepted one), with the controller computing afresh.
+    /// The first stage of a run is `evaluate(0.0, &y0, &Kinematics::new(m, &sim.start)?)`.
+    ///
+    /// # Errors
+    /// The [`StopReason`] the run would stop with here.
+    pub fn evaluate(&self, t_s: f64, y: &State, hint: &Kinematics) -> Result<Stage, StopReason> {
+        self.stage(t_s, y, hint, None)
+    }
+
+    /// One RK4 step of size `dt_s` from `(t_s, y)`, whose evaluation is `start`, exactly as
+    /// [`Simulation::run`] takes it under continuous control: three inner stages, a split at
+    /// a jump of the reference's acceleration inside the step, and the evaluation at the
+    /// step's end (the next step's `start`). Exposed so that benchmarks and tests time and
+    /// check the runner's own step rather than a copy of it.
+    ///
+    /// # Errors
+    /// The [`StopReason`] the run would stop with in this step.
+    pub fn step(
+        &self,
+        t_s: f64,
+        dt_s: f64,
+        y: &State,
+        start: &Stage,
+    ) -> Result<(State, Stage), StopReason> {
+        self.rk4_advance(t_s, t_s + dt_s, y, start, None, false)
+            .map(|(y1, s, _)| (y1, s))
+    }
+
+    /// The RK4 step from `t` to `t1` of the run loop: `held` is the zero-order hold's output
+    /// (`None`: continuous control), `sample_now` whether a control sample falls due at `t1`.
+    /// Also returns the evaluations it made.
+    #[inline(always)]
+    fn rk4_advance(
+        &self,
+        t: f64,
+        t1: f64,
+        y: &State,
+        cur: &Stage,
+        held: Option<&ControlOutput>,
+        sample_now: bool,
+    ) -> Result<(State, Stage, usize), StopReason> {
+        let dt = t1 - t;
+        let mut evals = 4;
+        // A jump of the reference acceleration inside the step: split the step there, so
+        // that RK4 never integrates across a discontinuity of its right-hand side.
+        let y1 = match self
+            .reference
+            .breakpoints()
+            .iter()
+            .find(|&&b| b > t + 1e-9 * dt && b < t1 - 1e-9 * dt)
+        {
+            None => self.rk4_step(t, dt, y, &cur.deriv, &cur.eval.vel.kin, held, Side::Right)?,
+            Some(&tb) => {
+                evals += 4;
+                let ya = self.rk4_step(
+                    t,
+                    tb - t,
+                    y,
+                    &cur.deriv,
+                    &cur.eval.vel.kin,
+                    held,
+                    Side::Left,
+                )?;
+                let mid = self.stage(tb, &ya, &cur.eval.vel.kin, held)?;
+                self.rk4_step(
+                    tb,
+                    t1 - tb,
+                    &ya,
+                    &mid.deriv,
+                    &mid.eval.vel.kin,
+                    held,
+                    Side::Right,
+                )?
+            }
+        };
+        // The step's end, where the ZOH samples if one falls due.
+        let end = self.stage(
+            t1,
+            &y1,
+            &cur.eval.vel.kin,
+            if sample_now { None } else { held },
+        )?;
+        Ok((y1, end, evals))
+    }
+
     /// The derivative only (for inner integrator stages, where nothing else is kept).
     #[inline]
     fn derivative(
@@ -797,11 +890,11 @@ impl Simulation {
         let eval = self
             .model
             .evaluate_from(hint, &theta, &theta_dot, self.settings.potential, &branch)
-            .map_err(|e| stop_from_dynamics(&e, t, &hint.config, &self.model))?;
-        if eval.vel.kin.s.abs() < self.settings.s_stop {
+            .map_err(|e| stop_from_dynamics(&e, t, &hint.config(), &self.model))?;
+        if eval.vel.kin.s().abs() < self.settings.s_stop {
             return Err(StopReason::Singularity {
                 t_s: t,
-                s: eval.vel.kin.s,
+                s: eval.vel.kin.s(),
                 pose: rrr3_geometry::closure::pose_of(self.model.manipulator(), &eval.config),
             });
         }
@@ -809,7 +902,7 @@ impl Simulation {
             Some(h) => {
                 // Zero-order hold: the torque is held; the error is re-evaluated for the record.
                 let mut c = *h;
-                let pc = self.model.centroid().position(&eval.vel.kin.trig);
+                let pc = self.model.centroid().position(&eval.vel.kin.trig());
                 let rp = self.reference.at_side(t, side);
                 c.error = nalgebra::Vector2::new(pc[0] - rp.r[0], pc[1] - rp.r[1]);
                 c
@@ -864,7 +957,7 @@ impl Simulation {
     fn record(&self, t: f64, y: &State, st: &Stage) -> Record {
         let m = self.model.manipulator();
         let kin = &st.eval.vel.kin;
-        let pc = self.model.centroid().position(&kin.trig);
+        let pc = self.model.centroid().position(&kin.trig());
         let rp = self.reference.at(t);
         let theta_dot = Vector3::new(y[3], y[4], y[5]);
         Record {
@@ -874,11 +967,11 @@ impl Simulation {
             position_m: pc,
             reference_m: [rp.r[0], rp.r[1]],
             error_m: [pc[0] - rp.r[0], pc[1] - rp.r[1]],
-            s: kin.s,
-            det_j_eta_phi: -m.det_scale() * kin.s,
+            s: kin.s(),
+            det_j_eta_phi: -m.det_scale() * kin.s(),
             tau: st.ctrl.tau,
             tau_s: st.ctrl.tau_s,
-            loop_residual_m: rrr3_geometry::closure::eta(m, &kin.trig).amax(),
+            loop_residual_m: rrr3_geometry::closure::eta(m, &kin.trig()).amax(),
             kinetic_energy_j: st.kinetic_energy_j,
             work_j: y[6],
         }
@@ -1041,7 +1134,6 @@ impl Simulation {
     ) -> Result<StopReason, SimError> {
         let n_steps = (self.settings.duration_s / dt).round() as usize;
         let stride = self.rk4_stride(dt);
-        let breaks = self.reference.breakpoints();
         let period = self.sample_period();
         let mut held: Option<ControlOutput> = period.map(|_| cur.ctrl);
         let mut next_sample = period.unwrap_or(f64::INFINITY);
@@ -1054,47 +1146,18 @@ impl Simulation {
             if interrupted() {
                 return Ok(StopReason::Interrupted { t_s: t });
             }
-            let h = held.as_ref();
-            counts.2 += 4;
-            // A jump of the reference acceleration inside the step: split the step there, so
-            // that RK4 never integrates across a discontinuity of its right-hand side.
-            let y1 = match breaks
-                .iter()
-                .find(|&&b| b > t + 1e-9 * dt && b < t1 - 1e-9 * dt)
-            {
-                None => self.rk4_step(t, dt, &y, &cur.deriv, &cur.eval.vel.kin, h, Side::Right),
-                Some(&tb) => {
-                    counts.2 += 4;
-                    self.rk4_step(t, tb - t, &y, &cur.deriv, &cur.eval.vel.kin, h, Side::Left)
-                        .and_then(|ya| {
-                            let mid = self.stage(tb, &ya, &cur.eval.vel.kin, h)?;
-                            self.rk4_step(
-                                tb,
-                                t1 - tb,
-                                &ya,
-                                &mid.deriv,
-                                &mid.eval.vel.kin,
-                                h,
-                                Side::Right,
-                            )
-                        })
-                }
-            };
-            let y1 = match y1 {
-                Ok(v) => v,
-                Err(stop) => return Ok(stop),
-            };
             // The ZOH sample at the end of this step, if one falls due there.
             let sample_now = period.is_some() && t1 >= next_sample - 1e-9 * dt;
-            let s_new = match self.stage(
-                t1,
-                &y1,
-                &cur.eval.vel.kin,
-                if sample_now { None } else { h },
-            ) {
-                Ok(s) => s,
-                Err(stop) => return Ok(stop),
-            };
+            let (y1, s_new, evals) =
+                match self.rk4_advance(t, t1, &y, &cur, held.as_ref(), sample_now) {
+                    Ok(v) => v,
+                    Err(stop) => {
+                        // A failed step counts its four stages.
+                        counts.2 += 4;
+                        return Ok(stop);
+                    }
+                };
+            counts.2 += evals;
             y = y1;
             if let Some(p) = period
                 && sample_now

@@ -14,20 +14,18 @@ use crate::{PointChain, VelocityError};
 pub const S_THRESHOLD: f64 = rrr3_geometry::SINGULAR_S_THRESHOLD;
 
 /// Jacobians of the loop closure at one solved configuration, with Jηφ factored once.
+///
+/// Read-only: every quantity is computed from the configuration by the constructor, and
+/// the factorisation of Jηφ belongs to them, so none can be changed alone (build a new
+/// `Kinematics` for another configuration).
 #[derive(Debug, Clone)]
 pub struct Kinematics {
-    /// The configuration.
-    pub config: Configuration,
-    /// Its cosines and sines.
-    pub trig: Trig,
-    /// `Jηθ` (4×3).
-    pub j_eta_theta: Matrix4x3<f64>,
-    /// `Jηφ` (4×4).
-    pub j_eta_phi: Matrix4<f64>,
-    /// `Jφθ = −Jηφ⁻¹·Jηθ` (4×3, eq. 12).
-    pub j_phi_theta: Matrix4x3<f64>,
-    /// The singularity function S (eq. 37).
-    pub s: f64,
+    config: Configuration,
+    trig: Trig,
+    j_eta_theta: Matrix4x3<f64>,
+    j_eta_phi: Matrix4<f64>,
+    j_phi_theta: Matrix4x3<f64>,
+    s: f64,
     solver: PassiveSolver,
 }
 
@@ -100,6 +98,42 @@ impl Kinematics {
             s,
             solver,
         })
+    }
+
+    /// The configuration.
+    #[inline]
+    pub fn config(&self) -> &Configuration {
+        &self.config
+    }
+
+    /// Its cosines and sines.
+    #[inline]
+    pub fn trig(&self) -> &Trig {
+        &self.trig
+    }
+
+    /// `Jηθ` (4×3).
+    #[inline]
+    pub fn j_eta_theta(&self) -> &Matrix4x3<f64> {
+        &self.j_eta_theta
+    }
+
+    /// `Jηφ` (4×4).
+    #[inline]
+    pub fn j_eta_phi(&self) -> &Matrix4<f64> {
+        &self.j_eta_phi
+    }
+
+    /// `Jφθ = −Jηφ⁻¹·Jηθ` (4×3, eq. 12).
+    #[inline]
+    pub fn j_phi_theta(&self) -> &Matrix4x3<f64> {
+        &self.j_phi_theta
+    }
+
+    /// The singularity function S (eq. 37).
+    #[inline]
+    pub fn s(&self) -> f64 {
+        self.s
     }
 
     /// `det Jηφ`, equal to `−a·r1·r2·r3·S` (eq. 36).
