@@ -366,6 +366,32 @@ fn sampled_control_has_a_realistic_error_and_piecewise_constant_torque() {
 // ---------------------------------------------------------------------------------------------
 // Scenario files.
 
+/// The paper's numbers have one source per layer (`rrr3::control::paper`,
+/// `ManipulatorSpec::paper`, `RunSettings::paper`); the scenario defaults are built from
+/// them, and here they are seen to agree exactly, so no copy can drift.
+#[test]
+fn the_paper_scenario_equals_the_layer_presets() {
+    use rrr3::control::{Reference, TaskPriority};
+    use rrr3::geometry::{ManipulatorSpec, WorkingMode};
+    use rrr3::sim::RunSettings;
+    let sc = Scenario::paper();
+    assert_eq!(sc.manipulator_spec(), ManipulatorSpec::paper());
+    assert_eq!(sc.working_mode().expect("valid"), WorkingMode::PAPER);
+    assert_eq!(sc.settings(), RunSettings::paper());
+    assert_eq!(
+        sc.reference(Path::new(".")).expect("valid"),
+        Reference::paper_circle()
+    );
+    let tp = TaskPriority::paper();
+    let c = &sc.controller;
+    assert_eq!(c.kind, ControllerKind::Paper);
+    assert_eq!(c.kp, tp.gains.kp);
+    assert_eq!(c.kv.unwrap_or(2.0 * c.kp.sqrt()), tp.gains.kv);
+    assert_eq!(c.k_nm, tp.k_nm);
+    assert_eq!(sc.settings().potential, tp.scale);
+    assert_eq!(c.null_damping_per_s.unwrap_or(0.0), tp.null_damping_per_s);
+}
+
 #[test]
 fn template_is_the_paper_scenario_and_toml_round_trips() {
     let parsed = Scenario::from_toml(PAPER_TEMPLATE).expect("template parses");

@@ -19,7 +19,7 @@ pub struct Gains {
 impl Gains {
     /// The paper's gains: `kp = 1000`, `kv = 2√kp`.
     pub fn paper() -> Self {
-        Self::critically_damped(1000.0)
+        Self::critically_damped(crate::paper::KP)
     }
     /// `kv = 2√kp`.
     pub fn critically_damped(kp: f64) -> Self {
@@ -141,7 +141,7 @@ impl TaskPriority {
     pub fn paper() -> Self {
         Self {
             gains: Gains::paper(),
-            k_nm: 115.0,
+            k_nm: crate::paper::K_NM,
             scale: PotentialScale::DetJEtaPhi,
             null_damping_per_s: 0.0,
         }

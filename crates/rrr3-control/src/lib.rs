@@ -36,6 +36,24 @@ pub use plan::{AlphaPlan, AlphaRef};
 pub use reference::{Primitive, RefPoint, Reference, Segment, Side, Spline, TimeScaling};
 pub use servo::{Ridge, Servo, nearest_ridge};
 
+/// The paper's section-5 numbers for this layer (`docs/model.md` §10): the one source that
+/// [`Gains::paper`], [`TaskPriority::paper`], [`Reference::paper_circle`] and the scenario
+/// defaults of `rrr3-sim` are built from (a test there ties them together).
+pub mod paper {
+    /// Proportional gain `kp`, 1/s² (`kv = 2√kp`).
+    pub const KP: f64 = 1000.0;
+    /// Avoidance gain `k`, N·m.
+    pub const K_NM: f64 = 115.0;
+    /// Centre of the circle, metres.
+    pub const CIRCLE_CENTRE_M: [f64; 2] = [0.30, 0.20];
+    /// Radius of the circle, metres.
+    pub const CIRCLE_RADIUS_M: f64 = 0.07;
+    /// Angle of the start point seen from the centre, radians: the leftmost point.
+    pub const CIRCLE_START_ANGLE_RAD: f64 = std::f64::consts::PI;
+    /// Mean speed along the circle, m/s: `T = 2π·0.07/0.2` s.
+    pub const MEAN_SPEED_M_S: f64 = 0.2;
+}
+
 /// The layers below and the linear algebra, re-exported so a dependent of this crate alone
 /// need not match their versions by hand.
 pub use {nalgebra, rrr3_dynamics, rrr3_geometry};

@@ -383,16 +383,17 @@ impl Reference {
     /// The paper's circle (`docs/model.md` §8.4): centre (0.30, 0.20), radius 0.07, clockwise from the
     /// leftmost point, `β(t) = π − 2π·σ(t/T)` with cubic σ and `T = 2π·0.07/0.2` s.
     pub fn paper_circle() -> Self {
-        let radius = 0.07;
+        use crate::paper;
+        let path = Primitive::Arc {
+            centre: paper::CIRCLE_CENTRE_M,
+            radius: paper::CIRCLE_RADIUS_M,
+            start_angle: paper::CIRCLE_START_ANGLE_RAD,
+            sweep: -std::f64::consts::TAU,
+        };
         Self::new(vec![Segment {
-            path: Primitive::Arc {
-                centre: [0.30, 0.20],
-                radius,
-                start_angle: std::f64::consts::PI,
-                sweep: -std::f64::consts::TAU,
-            },
+            duration_s: path.length() / paper::MEAN_SPEED_M_S,
+            path,
             scaling: TimeScaling::Cubic,
-            duration_s: std::f64::consts::TAU * radius / 0.2,
         }])
         .expect("the paper's circle is a valid reference")
     }

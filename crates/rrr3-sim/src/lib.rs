@@ -33,7 +33,7 @@ pub use output::{
     CSV_COLUMNS, CsvWriter, Outcome, RunStats, Summary, record_row, write_csv, write_summary,
 };
 pub use runner::{
-    ControlTiming, DEFAULT_OUTPUT_INTERVAL_S, DEFAULT_S_STOP, Integrator, KeepRecords, Record,
+    ControlTiming, DEFAULT_OUTPUT_INTERVAL_S, DEFAULT_S_STOP, PAPER_DT_S, PAPER_DURATION_S, Integrator, KeepRecords, Record,
     RecordSink, RunOptions, RunResult, RunSettings, Simulation, Stage, State, StopReason,
 };
 pub use scenario::{

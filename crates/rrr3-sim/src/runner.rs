@@ -87,8 +87,8 @@ impl RunSettings {
     /// The paper's run: RK4 at 1e-4 s, 2.5 s, continuous control, stop below |S| = 1e-3.
     pub fn paper() -> Self {
         Self {
-            integrator: Integrator::Rk4 { dt_s: 1e-4 },
-            duration_s: 2.5,
+            integrator: Integrator::Rk4 { dt_s: PAPER_DT_S },
+            duration_s: PAPER_DURATION_S,
             control: ControlTiming::Continuous,
             s_stop: DEFAULT_S_STOP,
             output_interval_s: DEFAULT_OUTPUT_INTERVAL_S,
@@ -98,6 +98,12 @@ impl RunSettings {
         }
     }
 }
+
+/// The paper's RK4 step, seconds.
+pub const PAPER_DT_S: f64 = 1e-4;
+
+/// The paper's run length, seconds (its figures' time axis).
+pub const PAPER_DURATION_S: f64 = 2.5;
 
 /// Default output grid of both integrators, seconds (one record per millisecond).
 pub const DEFAULT_OUTPUT_INTERVAL_S: f64 = 1e-3;

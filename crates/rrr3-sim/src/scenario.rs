@@ -9,7 +9,7 @@ use nalgebra::Vector3;
 use rrr3_analysis::{Corridor, CorridorOptions, corridor_grid, plan_from_profile};
 use rrr3_control::{
     AlphaPlan, Controller, FixedOrientation, Gains, LogBarrier, MinimumNorm, Planned, Primitive,
-    Reference, Segment, Servo, Spline, TaskPriority, TimeScaling,
+    Reference, Segment, Servo, Spline, TaskPriority, TimeScaling, paper,
 };
 use rrr3_dynamics::Model;
 use rrr3_geometry::{
@@ -376,9 +376,9 @@ impl Default for PathConfig {
     fn default() -> Self {
         Self {
             kind: PathKind::Circle,
-            centre_m: Some([0.30, 0.20]),
-            radius_m: Some(0.07),
-            start_angle_rad: Some(std::f64::consts::PI),
+            centre_m: Some(paper::CIRCLE_CENTRE_M),
+            radius_m: Some(paper::CIRCLE_RADIUS_M),
+            start_angle_rad: Some(paper::CIRCLE_START_ANGLE_RAD),
             clockwise: Some(true),
             turns: Some(1.0),
             sweep_rad: None,
@@ -389,7 +389,7 @@ impl Default for PathConfig {
             time_scaling: ScalingKind::Cubic,
             accel_fraction: None,
             duration_s: None,
-            mean_speed_m_s: Some(0.2),
+            mean_speed_m_s: Some(paper::MEAN_SPEED_M_S),
         }
     }
 }
@@ -398,9 +398,9 @@ impl Default for ControllerConfig {
     fn default() -> Self {
         Self {
             kind: ControllerKind::Paper,
-            kp: 1000.0,
+            kp: paper::KP,
             kv: None,
-            k_nm: 115.0,
+            k_nm: paper::K_NM,
             potential: PotentialKind::Det,
             alpha_ref_rad: None,
             null_damping_per_s: None,
@@ -414,7 +414,7 @@ impl Default for IntegratorConfig {
     fn default() -> Self {
         Self {
             kind: IntegratorKind::Rk4,
-            dt_s: 1e-4,
+            dt_s: crate::PAPER_DT_S,
             rtol: 1e-10,
             atol: 1e-12,
             max_step_s: 1e-2,
@@ -426,7 +426,7 @@ impl Default for IntegratorConfig {
 impl Default for RunConfig {
     fn default() -> Self {
         Self {
-            duration_s: 2.5,
+            duration_s: crate::PAPER_DURATION_S,
             control_rate_hz: 0.0,
             s_stop: crate::DEFAULT_S_STOP,
             record_every: None,
