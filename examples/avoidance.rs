@@ -81,9 +81,12 @@ struct Case {
 /// plus 0.3 s of hold (the paper: 2.2 s + 0.3 s).
 fn case(radius: f64, speed: f64, mode: WorkingMode) -> Case {
     let mut sc = Scenario::paper();
-    sc.path.radius_m = Some(radius);
+    let rrr3::sim::PathShape::Circle { radius_m, .. } = &mut sc.path.shape else {
+        panic!("the paper's path is a circle");
+    };
+    *radius_m = radius;
     sc.path.mean_speed_m_s = Some(speed);
-    sc.manipulator.working_mode = mode.to_string();
+    sc.manipulator.working_mode = mode;
     let t = std::f64::consts::TAU * radius / speed;
     sc.run.duration_s = ((t + 0.3) * 1e4).round() / 1e4;
     let mut name = format!("r {radius:.2} m, v {speed:.2} m/s, {mode}");

@@ -751,7 +751,10 @@ fn a_circle_leaving_the_workspace_is_a_typed_outcome() {
     let mut seen_start_error = false;
     for radius in [0.15, 0.2, 0.3, 0.4] {
         let mut sc = Scenario::paper();
-        sc.path.radius_m = Some(radius);
+        let rrr3::sim::PathShape::Circle { radius_m, .. } = &mut sc.path.shape else {
+            panic!("the paper's path is a circle");
+        };
+        *radius_m = radius;
         match sc.build(Path::new(".")) {
             Err(SimError::Geometry(GeometryError::Unreachable { .. })) => seen_start_error = true,
             Err(e) => panic!("radius {radius}: unexpected error {e}"),

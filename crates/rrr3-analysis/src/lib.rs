@@ -34,9 +34,9 @@ pub use path::{
 };
 pub use rrr3_geometry::OrientationIk;
 
-/// The layers below, re-exported so a dependent of this crate alone need not match their
-/// versions by hand.
-pub use {rrr3_control, rrr3_geometry};
 /// The lower-layer types in this crate's signatures.
 pub use rrr3_control::{AlphaPlan, ControlError, Reference};
 pub use rrr3_geometry::{Manipulator, WorkingMode};
+/// The layers below, re-exported so a dependent of this crate alone need not match their
+/// versions by hand.
+pub use {rrr3_control, rrr3_geometry};

@@ -158,7 +158,7 @@ pub(crate) fn cmd_corridor(a: &CorridorArgs) -> Result<ExitCode> {
     let (mut sc, base) = load_scenario(a.config.as_deref())?;
     if let Some(m) = &a.mode {
         let mode: WorkingMode = m.parse()?;
-        sc.manipulator.working_mode = mode.to_string();
+        sc.manipulator.working_mode = mode;
     }
     if let Some(r) = a.max_turn_rad_per_m {
         sc.corridor.max_turn_rad_per_m = r;

@@ -508,7 +508,7 @@ fn apply_overrides(sc: &mut Scenario, a: &RunArgs) -> Result<()> {
     }
     if let Some(m) = &a.modes {
         let mode: WorkingMode = m.parse()?;
-        sc.manipulator.working_mode = mode.to_string();
+        sc.manipulator.working_mode = mode;
     }
     if let Some(p) = a.potential {
         sc.controller.potential = match p {
@@ -797,7 +797,7 @@ fn cmd_atlas(a: &AtlasArgs) -> Result<()> {
     let (mut sc, base) = load_scenario(a.config.as_deref())?;
     if let Some(m) = &a.mode {
         let mode: WorkingMode = m.parse()?;
-        sc.manipulator.working_mode = mode.to_string();
+        sc.manipulator.working_mode = mode;
     }
     let parts = ScenarioParts::of(&sc, &base)?;
     let ctx = parts.context(&sc);

@@ -54,9 +54,9 @@ pub mod paper {
     pub const MEAN_SPEED_M_S: f64 = 0.2;
 }
 
-/// The layers below and the linear algebra, re-exported so a dependent of this crate alone
-/// need not match their versions by hand.
-pub use {nalgebra, rrr3_dynamics, rrr3_geometry};
 /// The lower-layer types in this crate's signatures.
 pub use rrr3_dynamics::{DynamicsError, Model, StepEval};
 pub use rrr3_geometry::{Manipulator, PotentialScale, WorkingMode};
+/// The layers below and the linear algebra, re-exported so a dependent of this crate alone
+/// need not match their versions by hand.
+pub use {nalgebra, rrr3_dynamics, rrr3_geometry};

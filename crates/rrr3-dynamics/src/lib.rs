@@ -26,9 +26,6 @@ mod model;
 pub use error::DynamicsError;
 pub use model::{MassBody, Matrix7, Model, MultiplierSolution, Reduced, StepEval, Vector7};
 
-/// The layers below and the linear algebra, re-exported so a dependent of this crate alone
-/// need not match their versions by hand.
-pub use {nalgebra, rrr3_geometry, rrr3_velocity};
 /// The geometry types in this crate's signatures.
 pub use rrr3_geometry::{
     BranchOptions, Configuration, FkInfo, GeometryError, Manipulator, Pose, PotentialScale, Trig,
@@ -36,3 +33,6 @@ pub use rrr3_geometry::{
 };
 /// The velocity types in this crate's signatures.
 pub use rrr3_velocity::{Kinematics, Rates, VelocityError, VelocitySet};
+/// The layers below and the linear algebra, re-exported so a dependent of this crate alone
+/// need not match their versions by hand.
+pub use {nalgebra, rrr3_geometry, rrr3_velocity};

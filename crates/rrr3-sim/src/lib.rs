@@ -33,21 +33,22 @@ pub use output::{
     CSV_COLUMNS, CsvWriter, Outcome, RunStats, Summary, record_row, write_csv, write_summary,
 };
 pub use runner::{
-    ControlTiming, DEFAULT_OUTPUT_INTERVAL_S, DEFAULT_S_STOP, PAPER_DT_S, PAPER_DURATION_S, Integrator, KeepRecords, Record,
-    RecordSink, RunOptions, RunResult, RunSettings, Simulation, Stage, State, StopReason,
+    ControlTiming, DEFAULT_OUTPUT_INTERVAL_S, DEFAULT_S_STOP, Integrator, KeepRecords, PAPER_DT_S,
+    PAPER_DURATION_S, Record, RecordSink, RunOptions, RunResult, RunSettings, Simulation, Stage,
+    State, StopReason,
 };
 pub use scenario::{
     BARRIER_NULL_DAMPING_PER_S, ControllerConfig, ControllerKind, CorridorConfig, IntegratorConfig,
-    IntegratorKind, ManipulatorConfig, PAPER_TEMPLATE, PathConfig, PathKind, PlantConfig,
-    PotentialKind, RunConfig, ScalingKind, Scenario, StartConfig,
+    IntegratorKind, ManipulatorConfig, PAPER_TEMPLATE, PathConfig, PathKind, PathShape,
+    PlantConfig, PotentialKind, RunConfig, ScalingKind, Scenario, StartConfig,
 };
 pub use sweep::{SweepParam, SweepPoint, sweep, sweep_with};
 
-/// The layers below and the linear algebra, re-exported so a dependent of this crate alone
-/// need not match their versions by hand.
-pub use {nalgebra, rrr3_analysis, rrr3_control, rrr3_dynamics, rrr3_geometry, rrr3_velocity};
 /// The lower-layer types in this crate's signatures.
 pub use rrr3_control::{ControlOutput, Controller, Reference};
 pub use rrr3_dynamics::{Model, StepEval};
 pub use rrr3_geometry::{Configuration, Pose, WorkingMode};
 pub use rrr3_velocity::Kinematics;
+/// The layers below and the linear algebra, re-exported so a dependent of this crate alone
+/// need not match their versions by hand.
+pub use {nalgebra, rrr3_analysis, rrr3_control, rrr3_dynamics, rrr3_geometry, rrr3_velocity};

@@ -12,9 +12,7 @@ use rrr3_control::{
     Reference, Segment, Servo, Spline, TaskPriority, TimeScaling, paper,
 };
 use rrr3_dynamics::Model;
-use rrr3_geometry::{
-    Body, GeometryError, Manipulator, ManipulatorSpec, Pose, PotentialScale, WorkingMode,
-};
+use rrr3_geometry::{Body, Manipulator, ManipulatorSpec, Pose, PotentialScale, WorkingMode};
 use serde::{Deserialize, Serialize};
 
 use crate::{ControlTiming, Integrator, RunSettings, SimError, Simulation};
@@ -67,8 +65,9 @@ pub struct ManipulatorConfig {
     pub platform_mass_kg: f64,
     /// Platform inertia about its centroid, kg·m².
     pub platform_inertia_kg_m2: f64,
-    /// Working mode, e.g. `"+-+"` (`docs/model.md` §2.2).
-    pub working_mode: String,
+    /// Working mode, written `"+-+"` or `"+,-,+"` in the file (`docs/model.md` §2.2).
+    #[serde(with = "working_mode_text")]
+    pub working_mode: WorkingMode,
 }
 
 /// The start state.
@@ -116,60 +115,316 @@ pub enum ScalingKind {
     Linear,
 }
 
-/// The reference path. Which keys apply depends on `kind`; a key that does not apply is an
-/// error.
+/// The reference path: its geometry ([`PathShape`], one variant per `kind` with exactly
+/// that kind's keys) and its timing.
 ///
 /// Without a `[path]` table the path is the paper's circle. A `[path]` table that is given
 /// does not inherit the circle's geometry (`centre_m`, `radius_m`, `start_angle_rad`,
 /// `clockwise`, `turns`): otherwise a `line` would arrive with a circle's keys set, and a
 /// circle without a radius would silently get the paper's. `time_scaling` and
 /// `mean_speed_m_s` do default to the paper's.
+///
+/// The file is parsed once into this type: a key the kind does not use, or a key it needs
+/// and lacks, is an error naming `path.<key>`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(try_from = "PathFile", into = "PathFile")]
 pub struct PathConfig {
-    /// The kind of path.
-    pub kind: PathKind,
-    /// Centre (circle, arc), metres.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub centre_m: Option<[f64; 2]>,
-    /// Radius (circle, arc), metres.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub radius_m: Option<f64>,
-    /// Angle of the start point seen from the centre (circle, arc), radians.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub start_angle_rad: Option<f64>,
-    /// Direction (circle).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub clockwise: Option<bool>,
-    /// Number of turns (circle).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub turns: Option<f64>,
-    /// Swept angle (arc), radians, negative clockwise.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub sweep_rad: Option<f64>,
-    /// Start point (line), metres.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub from_m: Option<[f64; 2]>,
-    /// End point (line), metres.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub to_m: Option<[f64; 2]>,
-    /// Points (polyline, spline), metres.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub points_m: Option<Vec<[f64; 2]>>,
-    /// CSV file (csv), relative to the scenario file.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub file: Option<String>,
+    /// The path's geometry.
+    pub shape: PathShape,
     /// Time scaling.
     pub time_scaling: ScalingKind,
-    /// Fraction of the time spent accelerating (trapezoidal), in (0, 0.5].
-    #[serde(skip_serializing_if = "Option::is_none")]
+    /// Fraction of the time spent accelerating (trapezoidal only), in (0, 0.5]; `None`: 0.25.
     pub accel_fraction: Option<f64>,
-    /// Duration of the motion, seconds; omitted: length / `mean_speed_m_s`.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    /// Duration of the motion, seconds; `None`: length / `mean_speed_m_s`.
     pub duration_s: Option<f64>,
-    /// Mean speed, m/s (the paper: 0.2), used when `duration_s` is omitted.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    /// Mean speed, m/s (the paper: 0.2), used when `duration_s` is `None`.
     pub mean_speed_m_s: Option<f64>,
+}
+
+/// The geometry of a path, one variant per `kind` of the file.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PathShape {
+    /// `kind = "circle"`: full circle(s).
+    Circle {
+        /// Centre, metres.
+        centre_m: [f64; 2],
+        /// Radius, metres.
+        radius_m: f64,
+        /// Angle of the start point seen from the centre, radians (default π: leftmost).
+        start_angle_rad: f64,
+        /// Direction (default `true`, as the paper).
+        clockwise: bool,
+        /// Number of turns (default 1).
+        turns: f64,
+    },
+    /// `kind = "arc"`.
+    Arc {
+        /// Centre, metres.
+        centre_m: [f64; 2],
+        /// Radius, metres.
+        radius_m: f64,
+        /// Angle of the start point seen from the centre, radians.
+        start_angle_rad: f64,
+        /// Swept angle, radians, negative clockwise.
+        sweep_rad: f64,
+    },
+    /// `kind = "line"`: a segment.
+    Line {
+        /// Start point, metres.
+        from_m: [f64; 2],
+        /// End point, metres.
+        to_m: [f64; 2],
+    },
+    /// `kind = "polyline"`: through `points_m`, each segment rest-to-rest.
+    Polyline {
+        /// The points, metres.
+        points_m: Vec<[f64; 2]>,
+    },
+    /// `kind = "spline"`: a C² spline through `points_m`.
+    Spline {
+        /// The points, metres.
+        points_m: Vec<[f64; 2]>,
+    },
+    /// `kind = "csv"`: a C² spline through the points of a CSV file (`x_m,y_m` per line).
+    Csv {
+        /// The file, relative to the scenario file.
+        file: String,
+    },
+}
+
+impl PathShape {
+    /// The `kind` of the file.
+    pub fn kind(&self) -> PathKind {
+        match self {
+            PathShape::Circle { .. } => PathKind::Circle,
+            PathShape::Arc { .. } => PathKind::Arc,
+            PathShape::Line { .. } => PathKind::Line,
+            PathShape::Polyline { .. } => PathKind::Polyline,
+            PathShape::Spline { .. } => PathKind::Spline,
+            PathShape::Csv { .. } => PathKind::Csv,
+        }
+    }
+}
+
+/// `[path]` as written in a file: every key of every kind, typed (so a wrong type names its
+/// key), turned into a [`PathConfig`] by `TryFrom`, which takes each kind's keys and refuses
+/// the others.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct PathFile {
+    kind: PathKind,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    centre_m: Option<[f64; 2]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    radius_m: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    start_angle_rad: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    clockwise: Option<bool>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    turns: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    sweep_rad: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    from_m: Option<[f64; 2]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    to_m: Option<[f64; 2]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    points_m: Option<Vec<[f64; 2]>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    file: Option<String>,
+    time_scaling: ScalingKind,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    accel_fraction: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    duration_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    mean_speed_m_s: Option<f64>,
+}
+
+impl Default for PathFile {
+    /// A `[path]` table's defaults: a circle with no geometry, the paper's timing.
+    fn default() -> Self {
+        Self {
+            kind: PathKind::Circle,
+            centre_m: None,
+            radius_m: None,
+            start_angle_rad: None,
+            clockwise: None,
+            turns: None,
+            sweep_rad: None,
+            from_m: None,
+            to_m: None,
+            points_m: None,
+            file: None,
+            time_scaling: ScalingKind::Cubic,
+            accel_fraction: None,
+            duration_s: None,
+            mean_speed_m_s: Some(paper::MEAN_SPEED_M_S),
+        }
+    }
+}
+
+/// A key of `[path]` missing, or set where its kind does not use it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+struct PathKeyError {
+    key: &'static str,
+    missing: bool,
+    kind: PathKind,
+}
+
+impl std::fmt::Display for PathKeyError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let kind = match self.kind {
+            PathKind::Circle => "circle",
+            PathKind::Arc => "arc",
+            PathKind::Line => "line",
+            PathKind::Polyline => "polyline",
+            PathKind::Spline => "spline",
+            PathKind::Csv => "csv",
+        };
+        if self.missing {
+            write!(f, "`path.{}` is required by kind \"{kind}\"", self.key)
+        } else {
+            write!(
+                f,
+                "`path.{}` is not used by kind \"{kind}\"; remove it",
+                self.key
+            )
+        }
+    }
+}
+
+impl TryFrom<PathFile> for PathConfig {
+    type Error = PathKeyError;
+
+    fn try_from(p: PathFile) -> Result<Self, PathKeyError> {
+        let kind = p.kind;
+        let missing = |key: &'static str| PathKeyError {
+            key,
+            missing: true,
+            kind,
+        };
+        // The keys this kind does not use must be absent.
+        let used: &[&str] = match kind {
+            PathKind::Circle => &[
+                "centre_m",
+                "radius_m",
+                "start_angle_rad",
+                "clockwise",
+                "turns",
+            ],
+            PathKind::Arc => &["centre_m", "radius_m", "start_angle_rad", "sweep_rad"],
+            PathKind::Line => &["from_m", "to_m"],
+            PathKind::Polyline | PathKind::Spline => &["points_m"],
+            PathKind::Csv => &["file"],
+        };
+        for (key, given) in [
+            ("centre_m", p.centre_m.is_some()),
+            ("radius_m", p.radius_m.is_some()),
+            ("start_angle_rad", p.start_angle_rad.is_some()),
+            ("clockwise", p.clockwise.is_some()),
+            ("turns", p.turns.is_some()),
+            ("sweep_rad", p.sweep_rad.is_some()),
+            ("from_m", p.from_m.is_some()),
+            ("to_m", p.to_m.is_some()),
+            ("points_m", p.points_m.is_some()),
+            ("file", p.file.is_some()),
+        ] {
+            if given && !used.contains(&key) {
+                return Err(PathKeyError {
+                    key,
+                    missing: false,
+                    kind,
+                });
+            }
+        }
+        let shape = match kind {
+            PathKind::Circle => PathShape::Circle {
+                centre_m: p.centre_m.ok_or_else(|| missing("centre_m"))?,
+                radius_m: p.radius_m.ok_or_else(|| missing("radius_m"))?,
+                start_angle_rad: p.start_angle_rad.unwrap_or(std::f64::consts::PI),
+                clockwise: p.clockwise.unwrap_or(true),
+                turns: p.turns.unwrap_or(1.0),
+            },
+            PathKind::Arc => PathShape::Arc {
+                centre_m: p.centre_m.ok_or_else(|| missing("centre_m"))?,
+                radius_m: p.radius_m.ok_or_else(|| missing("radius_m"))?,
+                start_angle_rad: p
+                    .start_angle_rad
+                    .ok_or_else(|| missing("start_angle_rad"))?,
+                sweep_rad: p.sweep_rad.ok_or_else(|| missing("sweep_rad"))?,
+            },
+            PathKind::Line => PathShape::Line {
+                from_m: p.from_m.ok_or_else(|| missing("from_m"))?,
+                to_m: p.to_m.ok_or_else(|| missing("to_m"))?,
+            },
+            PathKind::Polyline => PathShape::Polyline {
+                points_m: p.points_m.ok_or_else(|| missing("points_m"))?,
+            },
+            PathKind::Spline => PathShape::Spline {
+                points_m: p.points_m.ok_or_else(|| missing("points_m"))?,
+            },
+            PathKind::Csv => PathShape::Csv {
+                file: p.file.ok_or_else(|| missing("file"))?,
+            },
+        };
+        Ok(PathConfig {
+            shape,
+            time_scaling: p.time_scaling,
+            accel_fraction: p.accel_fraction,
+            duration_s: p.duration_s,
+            mean_speed_m_s: p.mean_speed_m_s,
+        })
+    }
+}
+
+impl From<PathConfig> for PathFile {
+    fn from(p: PathConfig) -> Self {
+        let mut f = PathFile {
+            kind: p.shape.kind(),
+            time_scaling: p.time_scaling,
+            accel_fraction: p.accel_fraction,
+            duration_s: p.duration_s,
+            mean_speed_m_s: p.mean_speed_m_s,
+            ..PathFile::default()
+        };
+        match p.shape {
+            PathShape::Circle {
+                centre_m,
+                radius_m,
+                start_angle_rad,
+                clockwise,
+                turns,
+            } => {
+                f.centre_m = Some(centre_m);
+                f.radius_m = Some(radius_m);
+                f.start_angle_rad = Some(start_angle_rad);
+                f.clockwise = Some(clockwise);
+                f.turns = Some(turns);
+            }
+            PathShape::Arc {
+                centre_m,
+                radius_m,
+                start_angle_rad,
+                sweep_rad,
+            } => {
+                f.centre_m = Some(centre_m);
+                f.radius_m = Some(radius_m);
+                f.start_angle_rad = Some(start_angle_rad);
+                f.sweep_rad = Some(sweep_rad);
+            }
+            PathShape::Line { from_m, to_m } => {
+                f.from_m = Some(from_m);
+                f.to_m = Some(to_m);
+            }
+            PathShape::Polyline { points_m } | PathShape::Spline { points_m } => {
+                f.points_m = Some(points_m);
+            }
+            PathShape::Csv { file } => f.file = Some(file),
+        }
+        f
+    }
 }
 
 /// Kinds of controller.
@@ -357,7 +612,7 @@ impl Default for ManipulatorConfig {
             passive_inertia_kg_m2: s.passive_body.map(|b| b.inertia_kg_m2),
             platform_mass_kg: s.platform_body.mass_kg,
             platform_inertia_kg_m2: s.platform_body.inertia_kg_m2,
-            working_mode: WorkingMode::PAPER.to_string(),
+            working_mode: WorkingMode::PAPER,
         }
     }
 }
@@ -373,19 +628,16 @@ impl Default for StartConfig {
 }
 
 impl Default for PathConfig {
+    /// The paper's circle (`rrr3_control::paper`).
     fn default() -> Self {
         Self {
-            kind: PathKind::Circle,
-            centre_m: Some(paper::CIRCLE_CENTRE_M),
-            radius_m: Some(paper::CIRCLE_RADIUS_M),
-            start_angle_rad: Some(paper::CIRCLE_START_ANGLE_RAD),
-            clockwise: Some(true),
-            turns: Some(1.0),
-            sweep_rad: None,
-            from_m: None,
-            to_m: None,
-            points_m: None,
-            file: None,
+            shape: PathShape::Circle {
+                centre_m: paper::CIRCLE_CENTRE_M,
+                radius_m: paper::CIRCLE_RADIUS_M,
+                start_angle_rad: paper::CIRCLE_START_ANGLE_RAD,
+                clockwise: true,
+                turns: 1.0,
+            },
             time_scaling: ScalingKind::Cubic,
             accel_fraction: None,
             duration_s: None,
@@ -614,13 +866,6 @@ impl Scenario {
             "manipulator.platform_inertia_kg_m2",
             m.platform_inertia_kg_m2,
         )?;
-        if m.working_mode.parse::<WorkingMode>().is_err() {
-            return Err(range_err(
-                "manipulator.working_mode",
-                format!("{:?}", m.working_mode),
-                "three signs such as \"+-+\" or \"+,-,+\"",
-            ));
-        }
         finite("start.alpha_rad", self.start.alpha_rad)?;
         if let Some(p) = self.start.position_m {
             finite("start.position_m[0]", p[0])?;
@@ -751,67 +996,48 @@ impl Scenario {
 
     fn validate_path(&self) -> Result<(), SimError> {
         let p = &self.path;
-        let needs: &[&str] = match p.kind {
-            PathKind::Circle => &["centre_m", "radius_m"],
-            PathKind::Arc => &["centre_m", "radius_m", "start_angle_rad", "sweep_rad"],
-            PathKind::Line => &["from_m", "to_m"],
-            PathKind::Polyline | PathKind::Spline => &["points_m"],
-            PathKind::Csv => &["file"],
-        };
-        let allowed: &[&str] = match p.kind {
-            PathKind::Circle => &[
-                "centre_m",
-                "radius_m",
-                "start_angle_rad",
-                "clockwise",
-                "turns",
-            ],
-            PathKind::Arc => &["centre_m", "radius_m", "start_angle_rad", "sweep_rad"],
-            PathKind::Line => &["from_m", "to_m"],
-            PathKind::Polyline | PathKind::Spline => &["points_m"],
-            PathKind::Csv => &["file"],
-        };
-        let present = [
-            ("centre_m", p.centre_m.is_some()),
-            ("radius_m", p.radius_m.is_some()),
-            ("start_angle_rad", p.start_angle_rad.is_some()),
-            ("clockwise", p.clockwise.is_some()),
-            ("turns", p.turns.is_some()),
-            ("sweep_rad", p.sweep_rad.is_some()),
-            ("from_m", p.from_m.is_some()),
-            ("to_m", p.to_m.is_some()),
-            ("points_m", p.points_m.is_some()),
-            ("file", p.file.is_some()),
-        ];
-        for (k, is) in present {
-            if is && !allowed.contains(&k) {
-                return Err(range_err(
-                    &format!("path.{k}"),
-                    "(set)",
-                    "not used by this path kind; remove it",
-                ));
+        match &p.shape {
+            PathShape::Circle {
+                centre_m,
+                radius_m,
+                start_angle_rad,
+                turns,
+                ..
+            } => {
+                finite("path.centre_m[0]", centre_m[0])?;
+                finite("path.centre_m[1]", centre_m[1])?;
+                positive("path.radius_m", *radius_m)?;
+                finite("path.start_angle_rad", *start_angle_rad)?;
+                positive("path.turns", *turns)?;
             }
-            if !is && needs.contains(&k) {
-                return Err(range_err(
-                    &format!("path.{k}"),
-                    "(missing)",
-                    "required by this path kind",
-                ));
+            PathShape::Arc {
+                centre_m,
+                radius_m,
+                start_angle_rad,
+                sweep_rad,
+            } => {
+                finite("path.centre_m[0]", centre_m[0])?;
+                finite("path.centre_m[1]", centre_m[1])?;
+                positive("path.radius_m", *radius_m)?;
+                finite("path.start_angle_rad", *start_angle_rad)?;
+                finite("path.sweep_rad", *sweep_rad)?;
             }
-        }
-        if let Some(r) = p.radius_m {
-            positive("path.radius_m", r)?;
-        }
-        if let Some(t) = p.turns {
-            positive("path.turns", t)?;
-        }
-        for (k, v) in [
-            ("path.start_angle_rad", p.start_angle_rad),
-            ("path.sweep_rad", p.sweep_rad),
-        ] {
-            if let Some(v) = v {
-                finite(k, v)?;
+            PathShape::Line { from_m, to_m } => {
+                for c in 0..2 {
+                    finite(&format!("path.from_m[{c}]"), from_m[c])?;
+                    finite(&format!("path.to_m[{c}]"), to_m[c])?;
+                }
             }
+            PathShape::Polyline { points_m } | PathShape::Spline { points_m } => {
+                if points_m.len() < 2 {
+                    return Err(range_err(
+                        "path.points_m",
+                        points_m.len(),
+                        "at least 2 points",
+                    ));
+                }
+            }
+            PathShape::Csv { .. } => {}
         }
         if let Some(f) = p.accel_fraction
             && !(f > 0.0 && f <= 0.5)
@@ -838,11 +1064,6 @@ impl Scenario {
                     "(missing)",
                     "give duration_s or mean_speed_m_s",
                 ));
-            }
-        }
-        if let Some(pts) = &p.points_m {
-            if pts.len() < 2 {
-                return Err(range_err("path.points_m", pts.len(), "at least 2 points"));
             }
         }
         Ok(())
@@ -879,21 +1100,13 @@ impl Scenario {
         Ok(Manipulator::new(self.manipulator_spec())?)
     }
 
-    /// The working mode.
+    /// The working mode (parsed with the file: a bad mode is a [`SimError::Parse`] at
+    /// `manipulator.working_mode`).
     ///
     /// # Errors
-    /// [`SimError::OutOfRange`] for a bad mode string.
+    /// None today; kept fallible for the callers written when the mode was a string.
     pub fn working_mode(&self) -> Result<WorkingMode, SimError> {
-        self.manipulator
-            .working_mode
-            .parse()
-            .map_err(|_: GeometryError| {
-                range_err(
-                    "manipulator.working_mode",
-                    format!("{:?}", self.manipulator.working_mode),
-                    "three signs such as \"+-+\" or \"+,-,+\"",
-                )
-            })
+        Ok(self.manipulator.working_mode)
     }
 
     /// The reference trajectory. `base_dir` resolves a relative CSV file.
@@ -919,34 +1132,39 @@ impl Scenario {
                 duration_s,
             }])?)
         };
-        match p.kind {
-            PathKind::Circle => {
-                let turns = p.turns.unwrap_or(1.0);
-                let dir = if p.clockwise.unwrap_or(true) {
-                    -1.0
-                } else {
-                    1.0
-                };
+        match &p.shape {
+            PathShape::Circle {
+                centre_m,
+                radius_m,
+                start_angle_rad,
+                clockwise,
+                turns,
+            } => {
+                let dir = if *clockwise { -1.0 } else { 1.0 };
                 one(Primitive::Arc {
-                    centre: p.centre_m.unwrap_or_default(),
-                    radius: p.radius_m.unwrap_or_default(),
-                    start_angle: p.start_angle_rad.unwrap_or(std::f64::consts::PI),
+                    centre: *centre_m,
+                    radius: *radius_m,
+                    start_angle: *start_angle_rad,
                     sweep: dir * std::f64::consts::TAU * turns,
                 })
             }
-            PathKind::Arc => one(Primitive::Arc {
-                centre: p.centre_m.unwrap_or_default(),
-                radius: p.radius_m.unwrap_or_default(),
-                start_angle: p.start_angle_rad.unwrap_or_default(),
-                sweep: p.sweep_rad.unwrap_or_default(),
+            PathShape::Arc {
+                centre_m,
+                radius_m,
+                start_angle_rad,
+                sweep_rad,
+            } => one(Primitive::Arc {
+                centre: *centre_m,
+                radius: *radius_m,
+                start_angle: *start_angle_rad,
+                sweep: *sweep_rad,
             }),
-            PathKind::Line => one(Primitive::Line {
-                from: p.from_m.unwrap_or_default(),
-                to: p.to_m.unwrap_or_default(),
+            PathShape::Line { from_m, to_m } => one(Primitive::Line {
+                from: *from_m,
+                to: *to_m,
             }),
-            PathKind::Polyline => {
-                let pts = p.points_m.clone().unwrap_or_default();
-                let r = Reference::polyline(&pts, scaling, speed)?;
+            PathShape::Polyline { points_m } => {
+                let r = Reference::polyline(points_m, scaling, speed)?;
                 match p.duration_s {
                     // Stretch the segments to the requested total duration.
                     Some(d) => {
@@ -964,11 +1182,9 @@ impl Scenario {
                     None => Ok(r),
                 }
             }
-            PathKind::Spline => one(Primitive::Spline(Spline::new(
-                p.points_m.as_deref().unwrap_or_default(),
-            )?)),
-            PathKind::Csv => {
-                let file = base_dir.join(p.file.clone().unwrap_or_default());
+            PathShape::Spline { points_m } => one(Primitive::Spline(Spline::new(points_m)?)),
+            PathShape::Csv { file } => {
+                let file = base_dir.join(file);
                 let text = std::fs::read_to_string(&file).map_err(|source| SimError::Io {
                     path: file.display().to_string(),
                     source,
@@ -1159,6 +1375,22 @@ impl Scenario {
             sim.plant = Some(Model::new(Manipulator::new(spec)?));
         }
         Ok(sim)
+    }
+}
+
+/// `WorkingMode` as its text in a scenario file: written `"+-+"`, read by its `FromStr`
+/// (so an error names `manipulator.working_mode` and quotes the text).
+mod working_mode_text {
+    use rrr3_geometry::WorkingMode;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(mode: &WorkingMode, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(mode)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<WorkingMode, D::Error> {
+        let text = String::deserialize(d)?;
+        text.parse().map_err(serde::de::Error::custom)
     }
 }
 

@@ -21,8 +21,8 @@ pub use error::VelocityError;
 pub use kinematics::{Kinematics, Rates, S_THRESHOLD, VelocitySet};
 pub use point::{BodyId, ChainTerm, PointChain};
 
+/// The geometry types in this crate's signatures.
+pub use rrr3_geometry::{Configuration, GeometryError, Manipulator, Trig};
 /// The layer below and the linear algebra, re-exported so a dependent of this crate alone
 /// need not match their versions by hand.
 pub use {nalgebra, rrr3_geometry};
-/// The geometry types in this crate's signatures.
-pub use rrr3_geometry::{Configuration, GeometryError, Manipulator, Trig};
