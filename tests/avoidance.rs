@@ -92,7 +92,7 @@ fn servo_imposes_its_alpha_acceleration_exactly_and_leaves_tracking_untouched() 
         let j_alpha = vel.kin.j_phi_theta().row(3);
         let alpha_ddot = (j_alpha * out.theta_ddot)[0] + vel.rates.jdot_q_theta_theta_dot[6];
         let alpha_dot = (j_alpha * td)[0];
-        let pc = model.centroid().position(&vel.kin.trig());
+        let pc = model.centroid().position(vel.kin.trig());
         let ridge = nearest_ridge(
             &m,
             WorkingMode::PAPER,

@@ -212,7 +212,7 @@ proptest! {
         let rates = kin.rates(m, &Vector3::zeros());
         let i_min = min_inertia(&model);
 
-        let mm = model.mass_matrix(&kin.trig());
+        let mm = model.mass_matrix(kin.trig());
         prop_assert!((mm - mm.transpose()).amax() <= ROUNDING * mm.amax());
         let lmin = mm.symmetric_eigenvalues().min();
         prop_assert!(lmin >= i_min * (1.0 - ROUNDING) - ROUNDING * mm.amax(), "λmin(M) = {lmin:e}");
@@ -269,12 +269,12 @@ proptest! {
         let kin = Kinematics::new(m, &q).unwrap();
         let rates = kin.rates(m, &td);
         let qd = rates.q_dot;
-        let (c, m_dot) = christoffel_matrix(&model, &kin.trig(), &qd);
-        let scale: f64 = (0..7).map(|k| model.dmass_dq(&kin.trig(), k).amax() * qd[k].abs()).sum();
+        let (c, m_dot) = christoffel_matrix(&model, kin.trig(), &qd);
+        let scale: f64 = (0..7).map(|k| model.dmass_dq(kin.trig(), k).amax() * qd[k].abs()).sum();
         let n = m_dot - c * 2.0;
         prop_assert!((n + n.transpose()).amax() <= ROUNDING * scale);
         prop_assert!(x.dot(&(n * x)).abs() <= ROUNDING * scale * x.norm_squared());
-        let cq = model.coriolis_christoffel(&kin.trig(), &qd);
+        let cq = model.coriolis_christoffel(kin.trig(), &qd);
         prop_assert!((c * qd - cq).amax() <= ROUNDING * scale * qd.amax());
     }
 
@@ -286,9 +286,9 @@ proptest! {
         let m = model.manipulator();
         let kin = Kinematics::new(m, &q).unwrap();
         let qd = kin.rates(m, &td).q_dot;
-        let a = model.coriolis_christoffel(&kin.trig(), &qd);
-        let b = model.coriolis_planar(&kin.trig(), &qd);
-        let scale = model.mass_matrix(&kin.trig()).amax() * qd.amax().powi(2);
+        let a = model.coriolis_christoffel(kin.trig(), &qd);
+        let b = model.coriolis_planar(kin.trig(), &qd);
+        let scale = model.mass_matrix(kin.trig()).amax() * qd.amax().powi(2);
         prop_assert!((a - b).amax() <= ROUNDING * scale, "{:e} vs scale {scale:e}", (a - b).amax());
     }
 
@@ -302,7 +302,7 @@ proptest! {
         let rates = kin.rates(m, &td);
         let fast = model.reduced(&kin, &rates);
         let full = model.reduced_from_full(&kin, &rates);
-        let mm = model.mass_matrix(&kin.trig());
+        let mm = model.mass_matrix(kin.trig());
         let jq = kin.j_q_theta().amax();
         prop_assert!((fast.m_theta() - full.m_theta()).amax() <= ROUNDING * full.m_theta().amax());
         let c_scale = mm.amax() * jq * jq * rates.q_dot.amax().powi(2)
@@ -312,7 +312,7 @@ proptest! {
             "{:e} vs scale {c_scale:e}", (fast.c_theta_theta_dot() - full.c_theta_theta_dot()).amax()
         );
         prop_assert_eq!(fast.s(), kin.s());
-        let e_full = model.kinetic_energy_full(&kin.trig(), &rates.q_dot);
+        let e_full = model.kinetic_energy_full(kin.trig(), &rates.q_dot);
         prop_assert!((fast.kinetic_energy(&td) - e_full).abs() <= ROUNDING * e_full);
     }
 

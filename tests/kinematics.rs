@@ -468,8 +468,8 @@ fn check_platform_points_agree_through_every_leg(
         .into_iter()
         .map(|l| PointChain::new(&m, BodyId::Platform, local, l))
         .collect();
-    let pos: Vec<[f64; 2]> = chains.iter().map(|c| c.position(&kin.trig())).collect();
-    let jpq: Vec<SMatrix<f64, 2, 7>> = chains.iter().map(|c| c.jacobian(&kin.trig())).collect();
+    let pos: Vec<[f64; 2]> = chains.iter().map(|c| c.position(kin.trig())).collect();
+    let jpq: Vec<SMatrix<f64, 2, 7>> = chains.iter().map(|c| c.jacobian(kin.trig())).collect();
     let jt: Vec<_> = jpq.iter().map(|j| j * jqt).collect();
     let pos_tol = 2.0 * eta_roundoff(&m);
     let scale = jpq
@@ -498,13 +498,13 @@ fn check_platform_points_agree_through_every_leg(
     // The platform's own vertex p_i through leg i is `vertex_through_leg`.
     for i in 0..3 {
         let v = m.vertex(i);
-        let p = PointChain::new(&m, BodyId::Platform, v, Leg::ALL[i]).position(&kin.trig());
-        let e = closure::vertex_through_leg(&m, &kin.trig(), i);
+        let p = PointChain::new(&m, BodyId::Platform, v, Leg::ALL[i]).position(kin.trig());
+        let e = closure::vertex_through_leg(&m, kin.trig(), i);
         prop_assert!((p[0] - e[0]).abs() <= pos_tol && (p[1] - e[1]).abs() <= pos_tol);
     }
     // The centroid chain is the centroid.
-    let c = PointChain::centroid(&m).position(&kin.trig());
-    let e = centroid(&m, &kin.trig());
+    let c = PointChain::centroid(&m).position(kin.trig());
+    let e = centroid(&m, kin.trig());
     prop_assert!((c[0] - e[0]).abs() <= pos_tol && (c[1] - e[1]).abs() <= pos_tol);
     Ok(())
 }

@@ -96,7 +96,7 @@ fn ik_json_has_the_documented_fields() {
 #[test]
 fn ik_all_modes_gives_eight_distinct_solutions() {
     let v = stdout_json(&rrr3(&[
-        "ik", "--pose", START_POSE, "--modes", "all", "--json",
+        "ik", "--pose", START_POSE, "--mode", "all", "--json",
     ]));
     let items = v.as_array().expect("an array");
     assert_eq!(items.len(), 8);
@@ -153,7 +153,7 @@ fn bad_input_exits_2_with_one_line_and_no_panic() {
         ("unreachable pose", &["ik", "--pose", "1.0,1.0,0", "--json"]),
         (
             "unreachable pose, all modes",
-            &["ik", "--pose", "1.0,1.0,0", "--modes", "all"],
+            &["ik", "--pose", "1.0,1.0,0", "--mode", "all"],
         ),
         (
             "bad mode string",

@@ -66,7 +66,7 @@ fn assert_quiet_end(st: ExitStatus, what: &str) {
 #[test]
 fn ik_json_into_a_closed_pipe_ends_quietly() {
     let mut child = spawn_with_closed_pipe(
-        rrr3().args(["ik", "--pose", "0.23,0.2,0", "--modes", "all", "--json"]),
+        rrr3().args(["ik", "--pose", "0.23,0.2,0", "--mode", "all", "--json"]),
         true,
     );
     assert_quiet_end(wait(&mut child), "ik --json");

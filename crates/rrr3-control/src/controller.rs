@@ -72,7 +72,7 @@ pub trait Controller: Send + Sync {
 }
 
 pub(crate) fn tracking_terms(input: &ControlInput<'_>) -> (Vector2<f64>, Vector2<f64>) {
-    let pc = input.model.centroid().position(&input.eval.vel.kin.trig());
+    let pc = input.model.centroid().position(input.eval.vel.kin.trig());
     let e = Vector2::new(pc[0], pc[1]) - input.reference.r;
     let ed = input.eval.vel.j1 * input.theta_dot - input.reference.v;
     (e, ed)

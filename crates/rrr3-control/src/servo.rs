@@ -161,8 +161,8 @@ impl Controller for Servo {
         let alpha = input.eval.config.alpha;
         let alpha_dot = (j_alpha * input.theta_dot)[0];
         let alpha_ddot_cmd = if self.k_nm > 0.0 {
-            let pc = input.model.centroid().position(&vel.kin.trig());
-            let mode = WorkingMode::of_trig(&vel.kin.trig());
+            let pc = input.model.centroid().position(vel.kin.trig());
+            let mode = WorkingMode::of_trig(vel.kin.trig());
             let target = nearest_ridge(
                 input.model.manipulator(),
                 mode,

@@ -293,8 +293,8 @@ impl Model {
     /// `Cθθ̇ = Jqθᵀ (M J̇qθθ̇ + C q̇)` (eq. 26). The reference for [`Model::reduced`].
     pub fn reduced_from_full(&self, kin: &Kinematics, rates: &Rates) -> Reduced {
         let jq = kin.j_q_theta();
-        let mm = self.mass_matrix(&kin.trig());
-        let c = self.coriolis_planar(&kin.trig(), &rates.q_dot);
+        let mm = self.mass_matrix(kin.trig());
+        let c = self.coriolis_planar(kin.trig(), &rates.q_dot);
         Reduced::new(
             jq.transpose() * mm * jq,
             jq.transpose() * (mm * rates.jdot_q_theta_theta_dot + c),
@@ -510,7 +510,7 @@ impl Model {
     ) -> Result<StepEval, DynamicsError> {
         check_state(theta, theta_dot)?;
         let (config, trig, fk) =
-            follow_branch_with(&self.manip, &prev.config(), prev.predictor(), theta, opts)?;
+            follow_branch_with(&self.manip, prev.config(), prev.predictor(), theta, opts)?;
         let kin = Kinematics::with_trig(&self.manip, &config, trig, opts.s_threshold)?;
         // Built field by field so the ~0.7 kB Kinematics is moved once, not three times.
         let rates = kin.rates(&self.manip, theta_dot);

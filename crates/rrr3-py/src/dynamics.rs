@@ -227,7 +227,7 @@ impl PyReduced {
     /// Mθ = Jqθᵀ·M·Jqθ (3×3), kg·m².
     #[getter]
     fn m_theta<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        array2(py, &self.inner.m_theta())
+        array2(py, self.inner.m_theta())
     }
 
     /// Cθ·θ̇ = Jqθᵀ·(M·J̇qθ·θ̇ + C·q̇) (3,), N·m.

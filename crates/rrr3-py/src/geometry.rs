@@ -384,7 +384,7 @@ pub fn j_phi_theta<'py>(
     q: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let (_, kin) = kinematics(manipulator, q)?;
-    Ok(array2(q.py(), &kin.j_phi_theta()))
+    Ok(array2(q.py(), kin.j_phi_theta()))
 }
 
 /// ``Jqθ = [I; Jφθ]`` (7×3, eq. 13): q̇ = Jqθ·θ̇.

@@ -896,7 +896,7 @@ impl Simulation {
         let eval = self
             .model
             .evaluate_from(hint, &theta, &theta_dot, self.settings.potential, &branch)
-            .map_err(|e| stop_from_dynamics(&e, t, &hint.config(), &self.model))?;
+            .map_err(|e| stop_from_dynamics(&e, t, hint.config(), &self.model))?;
         if eval.vel.kin.s().abs() < self.settings.s_stop {
             return Err(StopReason::Singularity {
                 t_s: t,
@@ -908,7 +908,7 @@ impl Simulation {
             Some(h) => {
                 // Zero-order hold: the torque is held; the error is re-evaluated for the record.
                 let mut c = *h;
-                let pc = self.model.centroid().position(&eval.vel.kin.trig());
+                let pc = self.model.centroid().position(eval.vel.kin.trig());
                 let rp = self.reference.at_side(t, side);
                 c.error = nalgebra::Vector2::new(pc[0] - rp.r[0], pc[1] - rp.r[1]);
                 c
@@ -963,7 +963,7 @@ impl Simulation {
     fn record(&self, t: f64, y: &State, st: &Stage) -> Record {
         let m = self.model.manipulator();
         let kin = &st.eval.vel.kin;
-        let pc = self.model.centroid().position(&kin.trig());
+        let pc = self.model.centroid().position(kin.trig());
         let rp = self.reference.at(t);
         let theta_dot = Vector3::new(y[3], y[4], y[5]);
         Record {
@@ -977,7 +977,7 @@ impl Simulation {
             det_j_eta_phi: -m.det_scale() * kin.s(),
             tau: st.ctrl.tau,
             tau_s: st.ctrl.tau_s,
-            loop_residual_m: rrr3_geometry::closure::eta(m, &kin.trig()).amax(),
+            loop_residual_m: rrr3_geometry::closure::eta(m, kin.trig()).amax(),
             kinetic_energy_j: st.kinetic_energy_j,
             work_j: y[6],
         }

@@ -11,7 +11,7 @@ use rrr3_geometry::WorkingMode;
 use rrr3_plot::{Formats, RunData, write_corridor_figure};
 use serde_json::json;
 
-use crate::{ScenarioParts, load_scenario};
+use crate::common::{ScenarioParts, load_scenario};
 
 #[derive(clap::Args)]
 pub(crate) struct CorridorArgs {

@@ -17,7 +17,7 @@ use rrr3_plot::{Formats, SweepAxis, SweepCell, SweepFigure, write_sweep_figures}
 use rrr3_sim::{Grid, GridAxis, MAX_GRID_POINTS, Outcome, Scenario, Shard, run_grid_with_progress};
 use serde_json::{Map, Value, json};
 
-use crate::load_scenario;
+use crate::common::load_scenario;
 
 #[derive(clap::Args)]
 #[command(args_conflicts_with_subcommands = true)]
@@ -526,7 +526,7 @@ pub(crate) fn cmd_sweep(a: &SweepArgs) -> Result<std::process::ExitCode> {
     };
     // Ctrl-C / SIGTERM: the running runs stop, no new one starts, and the rows that ended on
     // their own are written, marked `interrupted`.
-    let stop = crate::interrupt_flag()?;
+    let stop = crate::common::interrupt_flag()?;
     let rows = run_grid_with_progress(
         &sc,
         &base_dir,
@@ -575,7 +575,7 @@ pub(crate) fn cmd_sweep(a: &SweepArgs) -> Result<std::process::ExitCode> {
             rows.len(),
             range.len()
         );
-        return Ok(crate::exit_interrupted());
+        return Ok(crate::common::exit_interrupted());
     }
     Ok(std::process::ExitCode::SUCCESS)
 }

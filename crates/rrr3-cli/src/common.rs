@@ -1,0 +1,170 @@
+//! What the commands share: the interrupt handlers, the value enums of the flags, the
+//! number-list parser, the scenario loader and the owned parts of a scenario.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use crate::cmd::run::{controller_label, run_label};
+use anyhow::{Context, Result, anyhow, bail};
+use clap::ValueEnum;
+use rrr3_control::Reference;
+use rrr3_geometry::{Manipulator, WorkingMode};
+use rrr3_plot::RunContext;
+use rrr3_sim::Scenario;
+
+/// Exit status of a command ended by a signal, as shells report it: 128 + the signal (130
+/// for Ctrl-C, 143 for SIGTERM).
+pub(crate) fn exit_interrupted() -> ExitCode {
+    let sig = SIGNAL.load(Ordering::Relaxed);
+    ExitCode::from(128 + u8::try_from(sig).unwrap_or(2).min(127))
+}
+
+/// The signal that set the interrupt flag (SIGINT unless SIGTERM came).
+pub(crate) static SIGNAL: std::sync::LazyLock<Arc<std::sync::atomic::AtomicUsize>> =
+    std::sync::LazyLock::new(|| Arc::new(std::sync::atomic::AtomicUsize::new(2)));
+
+/// Records the figures of a run keep at most: a decimated copy, whatever the run's length
+/// (the CSV has every record).
+pub(crate) const FIGURE_RECORDS: usize = 20_000;
+
+/// The Ctrl-C / SIGTERM handlers of a long command (`run`, `sweep`): the first signal sets
+/// the flag, and the run stops at its next step, writes its files and says `interrupted`; a
+/// second one ends the process at once (status 130 for SIGINT, 143 for SIGTERM).
+pub(crate) fn interrupt_flag() -> Result<Arc<AtomicBool>> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let flag = Arc::new(AtomicBool::new(false));
+    for (sig, code) in [(SIGINT, 130), (SIGTERM, 143)] {
+        // In this order: the shutdown sees the flag as the earlier signal left it.
+        signal_hook::flag::register_conditional_shutdown(sig, code, Arc::clone(&flag))
+            .context("installing the signal handler")?;
+        signal_hook::flag::register_usize(sig, Arc::clone(&SIGNAL), sig as usize)
+            .context("installing the signal handler")?;
+        signal_hook::flag::register(sig, Arc::clone(&flag))
+            .context("installing the signal handler")?;
+    }
+    Ok(flag)
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub(crate) enum CliController {
+    Paper,
+    NoAvoidance,
+    FixedOrientation,
+    Servo,
+    Barrier,
+    Planned,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub(crate) enum CliPotential {
+    Det,
+    S,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub(crate) enum CliIntegrator {
+    Rk4,
+    Dopri5,
+}
+
+pub(crate) fn parse_triple(text: &str, what: &str) -> Result<[f64; 3]> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        bail!("{what}: expected three comma-separated numbers, got {text:?}");
+    }
+    let mut out = [0.0; 3];
+    for (i, p) in parts.iter().enumerate() {
+        let v: f64 = p
+            .parse()
+            .map_err(|_| anyhow!("{what}: {p:?} is not a number"))?;
+        if !v.is_finite() {
+            bail!("{what}: {p:?} is not finite");
+        }
+        out[i] = v;
+    }
+    Ok(out)
+}
+
+pub(crate) fn parse_list(text: &str, what: &str) -> Result<Vec<f64>> {
+    let mut out = Vec::new();
+    for p in text.split(',').map(str::trim) {
+        let v: f64 = p
+            .parse()
+            .map_err(|_| anyhow!("{what}: {p:?} is not a number"))?;
+        if !v.is_finite() {
+            bail!("{what}: {p:?} is not finite");
+        }
+        out.push(v);
+    }
+    Ok(out)
+}
+
+pub(crate) fn load_scenario(config: Option<&Path>) -> Result<(Scenario, PathBuf)> {
+    match config {
+        Some(p) => {
+            let sc = Scenario::from_file(p)?;
+            let dir = p
+                .parent()
+                .map(Path::to_path_buf)
+                .unwrap_or_else(|| PathBuf::from("."));
+            Ok((sc, dir))
+        }
+        None => Ok((Scenario::paper(), PathBuf::from("."))),
+    }
+}
+
+pub(crate) fn angle_out(x: f64, deg: bool) -> f64 {
+    if deg { x.to_degrees() } else { x }
+}
+
+/// What the atlas and the animation need from a scenario, owned.
+pub(crate) struct ScenarioParts {
+    pub(crate) manipulator: Manipulator,
+    pub(crate) mode: WorkingMode,
+    pub(crate) reference: Reference,
+    pub(crate) label: String,
+}
+
+impl ScenarioParts {
+    pub(crate) fn of(sc: &Scenario, base: &Path) -> Result<Self> {
+        sc.validate()?;
+        Ok(Self {
+            manipulator: sc.manipulator()?,
+            mode: sc.working_mode()?,
+            reference: sc.reference(base)?,
+            label: controller_label(sc),
+        })
+    }
+    pub(crate) fn context<'a>(&'a self, sc: &'a Scenario) -> RunContext<'a> {
+        run_context(
+            sc,
+            &self.label,
+            &self.manipulator,
+            self.mode,
+            &self.reference,
+        )
+    }
+}
+
+/// The figures' view of a scenario: the one place a [`RunContext`] is built (from a
+/// scenario's owned parts, or from a built simulation by `cmd::run::sim_context`).
+pub(crate) fn run_context<'a>(
+    sc: &'a Scenario,
+    controller: &'a str,
+    manipulator: &'a Manipulator,
+    mode: WorkingMode,
+    reference: &'a Reference,
+) -> RunContext<'a> {
+    RunContext {
+        scenario_name: &sc.name,
+        controller,
+        run_label: run_label(sc),
+        manipulator,
+        mode,
+        reference,
+        alpha0_rad: sc.start.alpha_rad,
+        duration_s: sc.run.duration_s,
+    }
+}
