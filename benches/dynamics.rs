@@ -12,22 +12,16 @@
 //! simulation's integrator calls (FK predicted from the step start's factored Jacobians, FK's
 //! cosines and sines reused by the velocity layer).
 
+mod common;
+
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector3;
 use rrr3::dynamics::Model;
-use rrr3::geometry::{BranchOptions, PotentialScale};
 use rrr3::velocity::Kinematics;
 
-/// Active rates of every case, rad/s.
-const THETA_DOT: [f64; 3] = [0.3, -0.2, 0.5];
-/// Torque of every case, N·m.
-const TAU: [f64; 3] = [0.1, 0.0, -0.1];
-/// Seed of the step's Δθ.
-const SEED: u64 = 0x3_5EED;
-/// Size of the step's Δθ per component, rad (a 1 ms step at ~0.1 rad/s).
-const DTHETA_RAD: f64 = 1e-4;
+use common::{TAU, THETA_DOT};
 
 fn dynamics(c: &mut Criterion) {
     let (m, q0) = rrr3::reference::paper_start();
@@ -50,48 +44,11 @@ fn dynamics(c: &mut Criterion) {
 }
 
 fn step(c: &mut Criterion) {
-    let (m, q0) = rrr3::reference::paper_start();
-    let model = Model::new(m);
-    let theta = q0.theta + rrr3::reference::seeded_dtheta(SEED, DTHETA_RAD);
-    let theta_dot = Vector3::from(THETA_DOT);
-    let tau = Vector3::from(TAU);
-    let opts = BranchOptions::default();
-    let scale = PotentialScale::default();
-    // The step must succeed (an error would be measured as a fast no-op).
-    let ev = model
-        .evaluate(&q0, &theta, &theta_dot, scale, &opts)
-        .expect("regular step");
-    ev.reduced.forward(&tau).expect("regular step");
-
+    let case = common::Step::new();
     let mut g = c.benchmark_group("step");
-    g.bench_function("step_fk_dynamics", |b| {
-        b.iter(|| {
-            let ev = model
-                .evaluate(
-                    black_box(&q0),
-                    black_box(&theta),
-                    black_box(&theta_dot),
-                    scale,
-                    &opts,
-                )
-                .expect("regular step");
-            ev.reduced.forward(black_box(&tau)).expect("regular step")
-        })
-    });
-    let kin0 = Kinematics::new(model.manipulator(), &q0).expect("regular start");
+    g.bench_function("step_fk_dynamics", |b| b.iter(|| case.step_fk_dynamics()));
     g.bench_function("step_fk_dynamics_from", |b| {
-        b.iter(|| {
-            let ev = model
-                .evaluate_from(
-                    black_box(&kin0),
-                    black_box(&theta),
-                    black_box(&theta_dot),
-                    scale,
-                    &opts,
-                )
-                .expect("regular step");
-            ev.reduced.forward(black_box(&tau)).expect("regular step")
-        })
+        b.iter(|| case.step_fk_dynamics_from())
     });
     g.finish();
 }

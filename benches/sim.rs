@@ -21,80 +21,24 @@
 //! [`Controller::compute`]: rrr3::control::Controller::compute
 //! [`Reduced::forward`]: rrr3::dynamics::Reduced::forward
 
+mod common;
+
 use std::hint::black_box;
 use std::path::Path;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use nalgebra::Vector3;
-use rrr3::sim::{Grid, GridAxis, Integrator, Scenario, Shard, State, StopReason, run_grid};
-use rrr3::velocity::Kinematics;
-
-/// Time of the paper run at which the step is measured, seconds.
-const STEP_AT_S: f64 = 0.5;
-
-fn state_of(theta: &Vector3<f64>, theta_dot: &Vector3<f64>, work_j: f64) -> State {
-    State::from_column_slice(&[
-        theta[0],
-        theta[1],
-        theta[2],
-        theta_dot[0],
-        theta_dot[1],
-        theta_dot[2],
-        work_j,
-    ])
-}
+use rrr3::sim::{Grid, GridAxis, Scenario, Shard, run_grid};
 
 fn sim_benches(c: &mut Criterion) {
-    let sc = Scenario::paper();
-    let sim = sc
-        .build(Path::new("."))
-        .expect("the paper's scenario builds");
-    let Integrator::Rk4 { dt_s: dt } = sim.settings.integrator else {
-        panic!("the paper's scenario integrates with RK4");
-    };
-
-    // The public step against the run: one step from the start gives the run's record.
-    let y0 = state_of(&sim.start.theta, &sim.theta_dot0, 0.0);
-    let kin0 = Kinematics::new(sim.model.manipulator(), &sim.start).expect("regular start");
-    let first = sim.evaluate(0.0, &y0, &kin0).expect("regular start");
-    let (y1, _) = sim.step(0.0, dt, &y0, &first).expect("a regular step");
-    let mut one = sc.clone();
-    one.run.duration_s = dt;
-    let rec = one.build(Path::new(".")).expect("builds").run().records[1];
-    assert_eq!(
-        rec.config.theta,
-        Vector3::new(y1[0], y1[1], y1[2]),
-        "Simulation::step = Simulation::run"
-    );
-    assert_eq!(rec.work_j, y1[6]);
-
-    // The state at STEP_AT_S of the paper's run.
-    let mut part = sc.clone();
-    part.run.duration_s = STEP_AT_S;
-    let run = part.build(Path::new(".")).expect("builds").run();
-    assert_eq!(run.stop, StopReason::Completed);
-    let last = run.records.last().expect("records");
-    let y = state_of(&last.config.theta, &last.theta_dot, last.work_j);
-    let q = Kinematics::new(sim.model.manipulator(), &last.config).expect("regular");
-    let start = sim.evaluate(last.t_s, &y, &q).expect("regular");
-
+    let cl = common::ClosedLoop::new();
     let mut g = c.benchmark_group("sim");
     g.bench_function("closed_loop_step_rk4", |b| {
-        b.iter(|| {
-            sim.step(black_box(last.t_s), dt, black_box(&y), black_box(&start))
-                .expect("a regular step")
-        })
+        b.iter(|| cl.closed_loop_step_rk4())
     });
     // ~0.14 s per run: 10 samples of ~6 runs each.
     g.sample_size(10).measurement_time(Duration::from_secs(10));
-    g.bench_function("paper_scenario", |b| {
-        b.iter(|| {
-            let r = black_box(&sim).run();
-            assert_eq!(r.stop, StopReason::Completed);
-            r
-        })
-    });
+    g.bench_function("paper_scenario", |b| b.iter(|| cl.paper_scenario()));
     // 100 runs of ≤ 2 500 steps each: ~0.3–0.5 s per iteration on 2 cores.
     let k: Vec<f64> = (0..100).map(|i| 10.0 * i as f64).collect();
     let grid = Grid::new(vec![

@@ -1,0 +1,261 @@
+//! The bench cases shared by the criterion benches and `benches/instructions.rs` (which counts
+//! their instructions under callgrind): one setup per case, so that the wall-time and the
+//! instruction figures of benches/README.md measure the same call on the same input.
+#![allow(
+    dead_code,
+    reason = "each bench target uses the cases of its own group"
+)]
+
+use std::hint::black_box;
+use std::path::Path;
+
+use nalgebra::Vector3;
+use rrr3::dynamics::Model;
+use rrr3::geometry::{
+    BranchOptions, Configuration, Manipulator, PotentialScale, follow_branch,
+    forward_kinematics_all,
+};
+use rrr3::sim::{Integrator, RunResult, Scenario, Simulation, Stage, State, StopReason};
+use rrr3::velocity::{Kinematics, PointChain, VelocitySet};
+
+/// Active rates of the velocity and dynamics cases, rad/s.
+pub const THETA_DOT: [f64; 3] = [0.3, -0.2, 0.5];
+/// Seed of the branch-following step's Δθ (geometry group).
+pub const FK_SEED: u64 = 0x4B1_5EED;
+/// Seed of the step's Δθ (step group).
+pub const STEP_SEED: u64 = 0x3_5EED;
+/// Size of a step's Δθ per component, rad (1e-4 s at ~1 rad/s).
+pub const DTHETA_RAD: f64 = 1e-4;
+/// Torque of the dynamics cases, N·m.
+pub const TAU: [f64; 3] = [0.1, 0.0, -0.1];
+/// Time of the paper run at which the closed-loop step is measured, seconds.
+pub const STEP_AT_S: f64 = 0.5;
+
+/// `geometry/fk_branch_follow` and `geometry/fk_all_modes`: the paper's start configuration
+/// and a seeded step from it.
+pub struct Geometry {
+    pub m: Manipulator,
+    pub q: Configuration,
+    pub theta: Vector3<f64>,
+    pub opts: BranchOptions,
+}
+
+impl Geometry {
+    pub fn new() -> Self {
+        let (m, q) = rrr3::reference::paper_start();
+        let theta = q.theta + rrr3::reference::seeded_dtheta(FK_SEED, DTHETA_RAD);
+        let opts = BranchOptions::default();
+        let (_, info) = follow_branch(&m, &q, &theta, &opts).expect("a 1e-4 rad step follows");
+        assert_eq!(info.halvings, 0, "the measured step does not halve");
+        let (sols, _) = forward_kinematics_all(&m, &q.theta).expect("FK at the start θ");
+        assert_eq!(sols.len(), 2, "two assembly modes at the start");
+        Self { m, q, theta, opts }
+    }
+
+    #[inline]
+    pub fn fk_branch_follow(&self) -> Configuration {
+        follow_branch(
+            black_box(&self.m),
+            black_box(&self.q),
+            black_box(&self.theta),
+            black_box(&self.opts),
+        )
+        .expect("a regular step")
+        .0
+    }
+
+    #[inline]
+    pub fn fk_all_modes(&self) -> usize {
+        forward_kinematics_all(black_box(&self.m), black_box(&self.q.theta))
+            .expect("FK at the start θ")
+            .0
+            .len()
+    }
+}
+
+/// `velocity/velocity_all`: the velocity set at the start configuration.
+pub struct Velocity {
+    pub m: Manipulator,
+    pub q: Configuration,
+    pub centroid: PointChain,
+    pub theta_dot: Vector3<f64>,
+}
+
+impl Velocity {
+    pub fn new() -> Self {
+        let (m, q) = rrr3::reference::paper_start();
+        let centroid = PointChain::centroid(&m);
+        Self {
+            m,
+            q,
+            centroid,
+            theta_dot: Vector3::from(THETA_DOT),
+        }
+    }
+
+    #[inline]
+    pub fn velocity_all(&self) -> VelocitySet {
+        VelocitySet::new(
+            black_box(&self.m),
+            black_box(&self.centroid),
+            black_box(&self.q),
+            black_box(&self.theta_dot),
+            black_box(PotentialScale::DetJEtaPhi),
+        )
+        .expect("the start is regular")
+    }
+}
+
+/// `step/step_fk_dynamics` and `step/step_fk_dynamics_from`: the per-step hot path without
+/// the control law, from the start configuration to θ + Δθ.
+pub struct Step {
+    pub model: Model,
+    pub q0: Configuration,
+    pub kin0: Kinematics,
+    pub theta: Vector3<f64>,
+    pub theta_dot: Vector3<f64>,
+    pub tau: Vector3<f64>,
+    pub opts: BranchOptions,
+    pub scale: PotentialScale,
+}
+
+impl Step {
+    pub fn new() -> Self {
+        let (m, q0) = rrr3::reference::paper_start();
+        let model = Model::new(m);
+        let kin0 = Kinematics::new(model.manipulator(), &q0).expect("regular start");
+        let s = Self {
+            theta: q0.theta + rrr3::reference::seeded_dtheta(STEP_SEED, DTHETA_RAD),
+            model,
+            q0,
+            kin0,
+            theta_dot: Vector3::from(THETA_DOT),
+            tau: Vector3::from(TAU),
+            opts: BranchOptions::default(),
+            scale: PotentialScale::default(),
+        };
+        // The step must succeed (an error would be measured as a fast no-op).
+        s.step_fk_dynamics();
+        s.step_fk_dynamics_from();
+        s
+    }
+
+    #[inline]
+    pub fn step_fk_dynamics(&self) -> Vector3<f64> {
+        let ev = self
+            .model
+            .evaluate(
+                black_box(&self.q0),
+                black_box(&self.theta),
+                black_box(&self.theta_dot),
+                self.scale,
+                &self.opts,
+            )
+            .expect("regular step");
+        ev.reduced
+            .forward(black_box(&self.tau))
+            .expect("regular step")
+    }
+
+    #[inline]
+    pub fn step_fk_dynamics_from(&self) -> Vector3<f64> {
+        let ev = self
+            .model
+            .evaluate_from(
+                black_box(&self.kin0),
+                black_box(&self.theta),
+                black_box(&self.theta_dot),
+                self.scale,
+                &self.opts,
+            )
+            .expect("regular step");
+        ev.reduced
+            .forward(black_box(&self.tau))
+            .expect("regular step")
+    }
+}
+
+/// The state `(θ, θ̇, W)` of a record.
+pub fn state_of(theta: &Vector3<f64>, theta_dot: &Vector3<f64>, work_j: f64) -> State {
+    State::from_column_slice(&[
+        theta[0],
+        theta[1],
+        theta[2],
+        theta_dot[0],
+        theta_dot[1],
+        theta_dot[2],
+        work_j,
+    ])
+}
+
+/// `sim/closed_loop_step_rk4` and `sim/paper_scenario`: the paper's scenario, built once, and
+/// its state at [`STEP_AT_S`].
+pub struct ClosedLoop {
+    pub sim: Simulation,
+    pub dt_s: f64,
+    pub t_s: f64,
+    pub y: State,
+    pub start: Stage,
+}
+
+impl ClosedLoop {
+    pub fn new() -> Self {
+        let sc = Scenario::paper();
+        let sim = sc
+            .build(Path::new("."))
+            .expect("the paper's scenario builds");
+        let Integrator::Rk4 { dt_s } = sim.settings.integrator else {
+            panic!("the paper's scenario integrates with RK4");
+        };
+        // The public step against the run: one step from the start gives the run's record.
+        let y0 = state_of(&sim.start.theta, &sim.theta_dot0, 0.0);
+        let kin0 = Kinematics::new(sim.model.manipulator(), &sim.start).expect("regular start");
+        let first = sim.evaluate(0.0, &y0, &kin0).expect("regular start");
+        let (y1, _) = sim.step(0.0, dt_s, &y0, &first).expect("a regular step");
+        let mut one = sc.clone();
+        one.run.duration_s = dt_s;
+        let rec = one.build(Path::new(".")).expect("builds").run().records[1];
+        assert_eq!(
+            rec.config.theta,
+            Vector3::new(y1[0], y1[1], y1[2]),
+            "Simulation::step = Simulation::run"
+        );
+        assert_eq!(rec.work_j, y1[6]);
+        // The state at STEP_AT_S of the paper's run.
+        let mut part = sc.clone();
+        part.run.duration_s = STEP_AT_S;
+        let run = part.build(Path::new(".")).expect("builds").run();
+        assert_eq!(run.stop, StopReason::Completed);
+        let last = run.records.last().expect("records");
+        let y = state_of(&last.config.theta, &last.theta_dot, last.work_j);
+        let q = Kinematics::new(sim.model.manipulator(), &last.config).expect("regular");
+        let start = sim.evaluate(last.t_s, &y, &q).expect("regular");
+        Self {
+            sim,
+            dt_s,
+            t_s: last.t_s,
+            y,
+            start,
+        }
+    }
+
+    #[inline]
+    pub fn closed_loop_step_rk4(&self) -> State {
+        self.sim
+            .step(
+                black_box(self.t_s),
+                self.dt_s,
+                black_box(&self.y),
+                black_box(&self.start),
+            )
+            .expect("a regular step")
+            .0
+    }
+
+    #[inline]
+    pub fn paper_scenario(&self) -> RunResult {
+        let r = black_box(&self.sim).run();
+        assert_eq!(r.stop, StopReason::Completed);
+        r
+    }
+}

@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# Instruction counts of the hot benches (valgrind --tool=callgrind), which repeat exactly for
+# the same binary and input: one line per figure, `<bench id> <instructions per call>`.
+#
+#   benches/instructions.sh            # every figure
+#   benches/instructions.sh step/      # the figures whose id starts with step/
+#
+# The bench cases are those of the criterion benches (benches/common), built with the bench
+# profile; the `rrr3 run` figure is the release binary's whole process, (0.3 s run − 0.1 s
+# run) / 2000 steps, so that start-up and set-up cancel. Needs valgrind (not needed by CI).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+filter="${1:-}"
+command -v valgrind >/dev/null || { echo "instructions.sh: valgrind is not installed" >&2; exit 2; }
+
+bin=$(cargo bench --bench instructions --no-run --message-format=json 2>/dev/null \
+  | sed -n 's/.*"executable":"\([^"]*\)".*/\1/p' | tail -1)
+[ -x "$bin" ] || { echo "instructions.sh: could not build the instructions bench" >&2; exit 2; }
+
+# Collected instructions of a command under callgrind.
+collected() {
+  valgrind --tool=callgrind --callgrind-out-file=/dev/null "$@" 2>&1 >/dev/null \
+    | sed -n 's/.*Collected : \([0-9]*\).*/\1/p' | tail -1
+}
+
+case_count() { # id, calls
+  local total
+  total=$(collected --toggle-collect='*measured*' "$bin" --case "$1" "$2")
+  echo "$1 $(( (total + $2 / 2) / $2 ))"
+}
+
+for spec in \
+  "geometry/fk_branch_follow 2000" \
+  "geometry/fk_all_modes 200" \
+  "velocity/velocity_all 2000" \
+  "step/step_fk_dynamics 2000" \
+  "step/step_fk_dynamics_from 2000" \
+  "sim/closed_loop_step_rk4 500" \
+  "sim/paper_scenario 1"; do
+  set -- $spec
+  [[ "$1" == "$filter"* ]] && case_count "$1" "$2"
+done
+
+if [[ "cli/run_per_step" == "$filter"* ]]; then
+  cargo build --release -p rrr3-cli --quiet
+  out=$(mktemp -d)
+  short=$(collected target/release/rrr3 run --no-plots --quiet --duration 0.1 --out "$out/a")
+  long=$(collected target/release/rrr3 run --no-plots --quiet --duration 0.3 --out "$out/b")
+  rm -rf "$out"
+  echo "cli/run_per_step $(( (long - short + 1000) / 2000 ))"
+fi
