@@ -222,3 +222,36 @@ fn steps_that_halve_allocate_nothing() {
         "{count} heap allocations in {steps} steps that halved {halvings} times"
     );
 }
+
+/// A closed-loop RK4 step of the runner ([`rrr3::sim::Simulation::step`]: four evaluations,
+/// the paper's control law, the reference) allocates nothing either.
+#[test]
+fn closed_loop_steps_allocate_nothing() {
+    let sim = rrr3::sim::Scenario::paper()
+        .build(std::path::Path::new("."))
+        .expect("the paper's scenario builds");
+    let q = &sim.start;
+    let mut y = rrr3::sim::State::from_column_slice(&[
+        q.theta[0], q.theta[1], q.theta[2], 0.0, 0.0, 0.0, 0.0,
+    ]);
+    let kin = rrr3::velocity::Kinematics::new(sim.model.manipulator(), q).expect("regular start");
+    let mut cur = sim.evaluate(0.0, &y, &kin).expect("regular start");
+    let dt = 1e-4;
+    // One step outside the measurement.
+    (y, cur) = sim.step(0.0, dt, &y, &cur).expect("a regular step");
+    let steps = 200;
+    let (count, result) = allocations_in(|| {
+        for n in 1..=steps {
+            match sim.step(n as f64 * dt, dt, &y, &cur) {
+                Ok(next) => (y, cur) = next,
+                Err(stop) => return Err((n, stop)),
+            }
+        }
+        Ok(())
+    });
+    result.unwrap_or_else(|(n, stop)| panic!("step {n}: {}", stop.describe()));
+    assert_eq!(
+        count, 0,
+        "{count} heap allocations in {steps} closed-loop steps"
+    );
+}

@@ -54,6 +54,15 @@ const ENERGY_RESIDUAL_J: f64 = 1e-6;
 /// (6e-8 rad, at the end of the run, where the undamped null-space motion has grown α to 2 rad).
 const ALPHA_AGREEMENT_DEG: f64 = 1e-3;
 
+/// How far a change that only reorders floating-point work may move the paper run's α(t),
+/// radians: rounding (1e-16 per operation) grown over 25 000 steps of a run whose
+/// null-space motion is undamped. The performance issue's bound.
+const ALPHA_REGRESSION_RAD: f64 = 1e-12;
+
+/// The same for the centroid, metres (it tracks the reference to 1e-8 m, so rounding moves it
+/// far less than α).
+const CENTROID_REGRESSION_M: f64 = 1e-12;
+
 /// Paper RK4 step, seconds (docs/model.md §10).
 const DT_S: f64 = 1e-4;
 
@@ -236,6 +245,57 @@ fn check_singular_run_and_files(sc: &Scenario, tag: &str) {
 
 // ---------------------------------------------------------------------------------------------
 // The paper's run.
+
+/// The paper run's α(t) and centroid, every 50 ms, as recorded by the code before the
+/// hot-path work of the performance issue (`tests/data/paper_alpha.csv`, 17 significant
+/// digits). A speed-up may change results by rounding only: α within
+/// [`ALPHA_REGRESSION_RAD`], the centroid within [`CENTROID_REGRESSION_M`].
+/// `RRR3_BLESS=1 cargo test --test sim paper_run_matches` rewrites the file (for a change
+/// that is meant to move the numbers, said so in its commit).
+#[test]
+fn paper_run_matches_the_recorded_alpha_and_centroid() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/paper_alpha.csv");
+    let run = paper_run();
+    let picked: Vec<&Record> = run
+        .records
+        .iter()
+        .filter(|r| ((r.t_s / 0.05).round() * 0.05 - r.t_s).abs() < 1e-9)
+        .collect();
+    assert_eq!(picked.len(), 51, "t = 0, 0.05, …, 2.5 s");
+    if std::env::var_os("RRR3_BLESS").is_some() {
+        let mut text = String::from("t_s,alpha_rad,x_m,y_m\n");
+        for r in &picked {
+            text.push_str(&format!(
+                "{:.3},{:.17e},{:.17e},{:.17e}\n",
+                r.t_s, r.config.alpha, r.position_m[0], r.position_m[1]
+            ));
+        }
+        std::fs::write(&path, text).expect("writes the recorded values");
+        return;
+    }
+    let text = std::fs::read_to_string(&path).expect("tests/data/paper_alpha.csv");
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().expect("a number")).collect())
+        .collect();
+    assert_eq!(rows.len(), picked.len());
+    let (mut da, mut dp) = (0.0f64, 0.0f64);
+    for (row, r) in rows.iter().zip(&picked) {
+        assert!((row[0] - r.t_s).abs() < 1e-9);
+        da = da.max((row[1] - r.config.alpha).abs());
+        dp = dp.max(
+            (row[2] - r.position_m[0])
+                .abs()
+                .max((row[3] - r.position_m[1]).abs()),
+        );
+    }
+    println!(
+        "paper run against the recorded values: max |Δα| = {da:.2e} rad, max |Δr| = {dp:.2e} m"
+    );
+    assert!(da <= ALPHA_REGRESSION_RAD, "max |Δα| = {da:e} rad");
+    assert!(dp <= CENTROID_REGRESSION_M, "max |Δr| = {dp:e} m");
+}
 
 #[test]
 fn paper_run_completes_away_from_the_singularity() {

@@ -342,11 +342,32 @@ pub struct Segment {
     pub duration_s: f64,
 }
 
+/// The times in `(0, duration]` where r̈1d jumps, in order (see [`Reference::breakpoints`]).
+fn breakpoints_of(segments: &[Segment], starts: &[f64]) -> Vec<f64> {
+    let mut out: Vec<f64> = Vec::new();
+    for (seg, &t0) in segments.iter().zip(starts) {
+        let mut us: Vec<f64> = seg.scaling.jumps().to_vec();
+        if let TimeScaling::Trapezoidal { accel_fraction: f } = seg.scaling {
+            us.extend([f, 1.0 - f]);
+        }
+        for u in us {
+            let t = t0 + u * seg.duration_s;
+            if t > 0.0 && !out.iter().any(|&o| (o - t).abs() <= 1e-12 * (1.0 + t)) {
+                out.push(t);
+            }
+        }
+    }
+    out.sort_by(f64::total_cmp);
+    out
+}
+
 /// A reference trajectory `r1d(t)` for the platform centroid.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Reference {
     segments: Vec<Segment>,
     starts: Vec<f64>,
+    /// [`Reference::breakpoints`], computed once (an integrator asks at every step).
+    breaks: Vec<f64>,
 }
 
 impl Reference {
@@ -377,7 +398,12 @@ impl Reference {
             starts.push(t);
             t += s.duration_s;
         }
-        Ok(Self { segments, starts })
+        let breaks = breakpoints_of(&segments, &starts);
+        Ok(Self {
+            segments,
+            starts,
+            breaks,
+        })
     }
 
     /// The paper's circle (`docs/model.md` §8.4): centre (0.30, 0.20), radius 0.07, clockwise from the
@@ -489,22 +515,9 @@ impl Reference {
 
     /// The times in `(0, duration]` where r̈1d jumps (segment ends, trapezoid switches), in
     /// order. A fixed-step integrator splits its steps there.
-    pub fn breakpoints(&self) -> Vec<f64> {
-        let mut out: Vec<f64> = Vec::new();
-        for (seg, &t0) in self.segments.iter().zip(&self.starts) {
-            let mut us: Vec<f64> = seg.scaling.jumps().to_vec();
-            if let TimeScaling::Trapezoidal { accel_fraction: f } = seg.scaling {
-                us.extend([f, 1.0 - f]);
-            }
-            for u in us {
-                let t = t0 + u * seg.duration_s;
-                if t > 0.0 && !out.iter().any(|&o| (o - t).abs() <= 1e-12 * (1.0 + t)) {
-                    out.push(t);
-                }
-            }
-        }
-        out.sort_by(f64::total_cmp);
-        out
+    #[inline]
+    pub fn breakpoints(&self) -> &[f64] {
+        &self.breaks
     }
 
     /// Reads points from CSV text (`x_m,y_m` per line; a header line and `#` comments are
@@ -626,7 +639,7 @@ mod tests {
             (left - expected_end).abs() < 1e-12,
             "{left} vs {expected_end}"
         );
-        assert_eq!(r.breakpoints(), vec![big_t0]);
+        assert_eq!(r.breakpoints(), [big_t0]);
         // The start is the motion's own one-sided acceleration (cubic: σ''(0) = 6), not the
         // hold's zero: an integrator's first stage sits exactly at t = 0.
         let big_t = r.duration_s();
@@ -651,7 +664,7 @@ mod tests {
             duration_s: 2.0,
         }])
         .unwrap();
-        assert_eq!(r.breakpoints(), vec![0.5, 1.5, 2.0]);
+        assert_eq!(r.breakpoints(), [0.5, 1.5, 2.0]);
         // At the end of the acceleration phase: accelerating from the left, cruising from the right.
         assert!(r.at_side(0.5, Side::Left).a.x > 0.0);
         assert_eq!(r.at_side(0.5, Side::Right).a.x, 0.0);
