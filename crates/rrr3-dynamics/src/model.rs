@@ -2,8 +2,8 @@
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector4};
 use rrr3_geometry::{
-    BranchOptions, Configuration, FkInfo, Leg, Manipulator, PotentialScale, Trig, follow_branch,
-    follow_branch_with,
+    BranchOptions, Configuration, FkInfo, Leg, Manipulator, PotentialScale, Trig,
+    follow_branch_trig, follow_branch_with,
 };
 use rrr3_velocity::{BodyId, Kinematics, PointChain, Rates, VelocitySet};
 
@@ -27,11 +27,87 @@ pub struct MassBody {
     pub inertia_kg_m2: f64,
 }
 
+/// The constant parts of the mass matrix `M(q)`, for the reduced model.
+///
+/// Every body's mass centre is a chain `base + Σ_t L_t·e(q_{c_t} + δ_t)`, so
+/// `M_kl = Σ_b m_b Σ_{t∈b, c_t=k} Σ_{u∈b, c_u=l} L_t L_u cos(q_k − q_l + δ_t − δ_u)` (plus the
+/// rotational inertias on the diagonal). The diagonal is constant, and each coupled pair
+/// `k < l` is `A·cos(q_k − q_l) − B·sin(q_k − q_l)` with constants `A = Σ m L_t L_u cos Δ`,
+/// `B = Σ m L_t L_u sin Δ`, `Δ = δ_t − δ_u`. The paper's mechanism couples five pairs:
+/// `(θ_i, φ_i)` through the passive links and the platform, and `(θ_1, α)`, `(φ_1, α)`
+/// through the platform written through leg 1.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct MassConstants {
+    /// `M_kk`, kg·m².
+    diag: [f64; 7],
+    /// The coupled pairs `(k, l, A, B)`, `k < l`, with `k` a θ: the first `n_theta`.
+    theta_pairs: [Pair; MAX_PAIRS],
+    n_theta: usize,
+    /// The coupled pairs of two passive coordinates (φ or α): the first `n_passive`.
+    passive_pairs: [Pair; MAX_PAIRS],
+    n_passive: usize,
+}
+
+/// A coupled pair `(k, l, A, B)`: `M_kl = A·cos(q_k − q_l) − B·sin(q_k − q_l)`.
+type Pair = (usize, usize, f64, f64);
+
+/// Coupled coordinate pairs a body chain of at most three terms can create, over 7 bodies.
+const MAX_PAIRS: usize = 21;
+
+impl MassConstants {
+    fn of(bodies: &[MassBody; 7]) -> Self {
+        let mut diag = [0.0; 7];
+        let mut pairs: Vec<Pair> = Vec::new();
+        for b in bodies {
+            diag[b.id.angle_index()] += b.inertia_kg_m2;
+            let terms = b.centre.terms();
+            for (i, t) in terms.iter().enumerate() {
+                diag[t.coord] += b.mass_kg * t.length_m * t.length_m;
+                for u in &terms[i + 1..] {
+                    // Order the pair (k, l), k < l, and the phase Δ = δ_k − δ_l with it.
+                    let (tk, tl) = if t.coord < u.coord { (t, u) } else { (u, t) };
+                    let w = b.mass_kg * tk.length_m * tl.length_m;
+                    let cos_d = tk.cos_off * tl.cos_off + tk.sin_off * tl.sin_off;
+                    let sin_d = tk.sin_off * tl.cos_off - tk.cos_off * tl.sin_off;
+                    let key = (tk.coord, tl.coord);
+                    match pairs.iter_mut().find(|p| (p.0, p.1) == key) {
+                        Some(p) => {
+                            p.2 += w * cos_d;
+                            p.3 += w * sin_d;
+                        }
+                        None => pairs.push((key.0, key.1, w * cos_d, w * sin_d)),
+                    }
+                }
+            }
+        }
+        let mut theta_pairs = [(0, 0, 0.0, 0.0); MAX_PAIRS];
+        let mut passive_pairs = [(0, 0, 0.0, 0.0); MAX_PAIRS];
+        let (mut n_theta, mut n_passive) = (0, 0);
+        for p in pairs {
+            if p.0 < 3 {
+                theta_pairs[n_theta] = p;
+                n_theta += 1;
+            } else {
+                passive_pairs[n_passive] = p;
+                n_passive += 1;
+            }
+        }
+        Self {
+            diag,
+            theta_pairs,
+            n_theta,
+            passive_pairs,
+            n_passive,
+        }
+    }
+}
+
 /// The dynamic model of a manipulator: its seven bodies, ready for evaluation.
 #[derive(Debug, Clone)]
 pub struct Model {
     manip: Manipulator,
     bodies: [MassBody; 7],
+    mass: MassConstants,
     centroid: PointChain,
     /// The leg (0-based) the platform's chain runs through; the other two vertices are the
     /// cut joints whose forces the multipliers carry.
@@ -200,6 +276,7 @@ impl Model {
         let centroid = PointChain::centroid(&manip);
         Self {
             manip,
+            mass: MassConstants::of(&bodies),
             bodies,
             centroid,
             platform_leg: leg,
@@ -302,73 +379,86 @@ impl Model {
         )
     }
 
-    /// The reduced model (eq. 26) body by body, without forming 7×7 matrices: for each body
-    /// `Jvθ = Jv·Jqθ`, `a = J̇v·q̇ + Jv·J̇qθ·θ̇`; `Mθ = Σ m Jvθᵀ Jvθ + I jωᵀ jω`,
-    /// `Cθθ̇ = Σ m Jvθᵀ a + I jωᵀ ω̇_bias`. The hot path.
+    /// The reduced model (eq. 26) without forming 7×7 matrices, from the sparse mass matrix
+    /// of [`MassConstants`]: `Mθ = Σ_kl M_kl·r_kᵀ r_l` over the rows `r_k` of `Jqθ` (unit rows
+    /// for θ, rows of Jφθ for φ and α), and `Cθθ̇ = Jqθᵀ·(M·J̇qθθ̇ + C·q̇)` with the planar
+    /// centripetal form `(C·q̇)_k = Σ_l Y_kl·q̇_l²`, `Y_kl = A sin(q_k − q_l) + B cos(q_k − q_l)`
+    /// for a pair `k < l` and `Y_lk = −Y_kl`. The hot path; [`Model::reduced_from_full`] is the
+    /// reference it is tested against.
     #[inline]
     pub fn reduced(&self, kin: &Kinematics, rates: &Rates) -> Reduced {
-        let t = &kin.trig();
-        let jpt = &kin.j_phi_theta();
-        // Rows of Jqθ: unit rows for θ, rows of Jφθ for φ and α.
+        let t = kin.trig();
+        let jpt = kin.j_phi_theta();
+        // Rows of Jqθ for the passive coordinates φ, α (rows of Jφθ); those of θ are unit rows.
         let mut rows = [[0.0; 3]; 7];
-        for k in 0..3 {
-            rows[k][k] = 1.0;
+        for k in 0..4 {
             for c in 0..3 {
                 rows[3 + k][c] = jpt[(k, c)];
             }
         }
-        for c in 0..3 {
-            rows[6][c] = jpt[(3, c)];
-        }
         let qd = &rates.q_dot;
-        let bias = &rates.jdot_q_theta_theta_dot;
-        // Upper triangle of Mθ: (0,0) (0,1) (0,2) (1,1) (1,2) (2,2).
-        let mut mt = [0.0; 6];
-        let mut c = [0.0; 3];
-        for b in &self.bodies {
-            let k = b.id.angle_index();
-            let inertia = b.inertia_kg_m2;
-            if let rrr3_velocity::BodyId::Active(i) = b.id {
-                // An active link turns about its fixed pivot with θ_i alone: it adds
-                // m·|c|² + I to Mθ_ii and nothing to Cθθ̇ (its centripetal acceleration is
-                // normal to its Jacobian column).
-                let len = b.centre.terms()[0].length_m;
-                let d = b.mass_kg * len * len + inertia;
-                let idx = [0, 3, 5][i.index()];
-                mt[idx] += d;
-                continue;
-            }
-            let mut jx = [0.0; 3];
-            let mut jy = [0.0; 3];
-            let mut acc = [0.0; 2];
-            for term in b.centre.terms() {
-                let v = term.vector(t);
-                let kk = term.coord;
-                let r = &rows[kk];
-                // column of Jv for q_k is (−v_y, v_x)
-                for i in 0..3 {
-                    jx[i] -= r[i] * v[1];
-                    jy[i] += r[i] * v[0];
-                }
-                let w2 = qd[kk] * qd[kk];
-                acc[0] += -v[0] * w2 - v[1] * bias[kk];
-                acc[1] += -v[1] * w2 + v[0] * bias[kk];
-            }
-            let m = b.mass_kg;
-            let rw = &rows[k];
-            let mut idx = 0;
+        let b = &rates.jdot_q_theta_theta_dot;
+        let mc = &self.mass;
+        // Mθ, symmetric, as a full 3×3 array (the lower triangle copied at the end).
+        let mut mt = [[0.0; 3]; 3];
+        // h = M·(J̇qθ·θ̇) + C·q̇ (7), whose θ-projection is Cθθ̇.
+        let mut h = [0.0; 7];
+        for k in 0..3 {
+            mt[k][k] += mc.diag[k];
+        }
+        for k in 3..7 {
+            let (d, r) = (mc.diag[k], &rows[k]);
             for i in 0..3 {
                 for j in i..3 {
-                    mt[idx] += m * (jx[i] * jx[j] + jy[i] * jy[j]) + inertia * rw[i] * rw[j];
-                    idx += 1;
+                    mt[i][j] += d * r[i] * r[j];
                 }
-                c[i] += m * (jx[i] * acc[0] + jy[i] * acc[1]) + inertia * rw[i] * bias[k];
+            }
+            h[k] += d * b[k];
+        }
+        // A pair (k, l) adds M_kl·(r_kᵀ r_l + r_lᵀ r_k) to Mθ and its terms to h.
+        let pair_terms = |k: usize, l: usize, a: f64, bb: f64, h: &mut [f64; 7]| {
+            let cd = t.c[k] * t.c[l] + t.s[k] * t.s[l];
+            let sd = t.s[k] * t.c[l] - t.c[k] * t.s[l];
+            let m_kl = a * cd - bb * sd;
+            let y = a * sd + bb * cd;
+            h[k] += m_kl * b[l] + y * qd[l] * qd[l];
+            h[l] += m_kl * b[k] - y * qd[k] * qd[k];
+            m_kl
+        };
+        for &(k, l, a, bb) in &mc.theta_pairs[..mc.n_theta] {
+            // r_k is the unit row e_k: row and column k of Mθ gain M_kl·r_l.
+            let m_kl = pair_terms(k, l, a, bb, &mut h);
+            let rl = &rows[l];
+            for j in 0..3 {
+                let v = m_kl * rl[j];
+                if j < k {
+                    mt[j][k] += v;
+                } else if j > k {
+                    mt[k][j] += v;
+                } else {
+                    mt[k][k] += 2.0 * v;
+                }
+            }
+        }
+        for &(k, l, a, bb) in &mc.passive_pairs[..mc.n_passive] {
+            let m_kl = pair_terms(k, l, a, bb, &mut h);
+            let (rk, rl) = (&rows[k], &rows[l]);
+            for i in 0..3 {
+                for j in i..3 {
+                    mt[i][j] += m_kl * (rk[i] * rl[j] + rl[i] * rk[j]);
+                }
+            }
+        }
+        let mut c = [h[0], h[1], h[2]];
+        for k in 3..7 {
+            for (i, ci) in c.iter_mut().enumerate() {
+                *ci += rows[k][i] * h[k];
             }
         }
         let m_theta = Matrix3::new(
-            mt[0], mt[1], mt[2], //
-            mt[1], mt[3], mt[4], //
-            mt[2], mt[4], mt[5],
+            mt[0][0], mt[0][1], mt[0][2], //
+            mt[0][1], mt[1][1], mt[1][2], //
+            mt[0][2], mt[1][2], mt[2][2],
         );
         Reduced::new(m_theta, Vector3::from(c), kin.s())
     }
@@ -483,15 +573,9 @@ impl Model {
         opts: &BranchOptions,
     ) -> Result<StepEval, DynamicsError> {
         check_state(theta, theta_dot)?;
-        let (config, fk) = follow_branch(&self.manip, prev, theta, opts)?;
-        let vel = VelocitySet::new(&self.manip, &self.centroid, &config, theta_dot, scale)?;
-        let reduced = self.reduced(&vel.kin, &vel.rates);
-        Ok(StepEval {
-            config,
-            fk,
-            vel,
-            reduced,
-        })
+        let (config, trig, fk) = follow_branch_trig(&self.manip, prev, theta, opts)?;
+        let kin = Kinematics::with_trig(&self.manip, &config, trig, rrr3_velocity::S_THRESHOLD)?;
+        Ok(self.finish(config, fk, kin, theta_dot, scale))
     }
 
     /// As [`Model::evaluate`], predicting FK from an already evaluated configuration `prev`
@@ -512,6 +596,19 @@ impl Model {
         let (config, trig, fk) =
             follow_branch_with(&self.manip, prev.config(), prev.predictor(), theta, opts)?;
         let kin = Kinematics::with_trig(&self.manip, &config, trig, opts.s_threshold)?;
+        Ok(self.finish(config, fk, kin, theta_dot, scale))
+    }
+
+    /// The velocity set and the reduced model at a solved configuration.
+    #[inline(always)]
+    fn finish(
+        &self,
+        config: Configuration,
+        fk: FkInfo,
+        kin: Kinematics,
+        theta_dot: &Vector3<f64>,
+        scale: PotentialScale,
+    ) -> StepEval {
         // Built field by field so the ~0.7 kB Kinematics is moved once, not three times.
         let rates = kin.rates(&self.manip, theta_dot);
         let (j1, j1_dot_theta_dot) = kin.point_task(&self.centroid, &rates);
@@ -524,11 +621,11 @@ impl Model {
             j1_dot_theta_dot,
             dp_dtheta,
         };
-        Ok(StepEval {
+        StepEval {
             config,
             fk,
             vel,
             reduced,
-        })
+        }
     }
 }

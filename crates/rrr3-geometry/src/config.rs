@@ -271,20 +271,37 @@ impl Trig {
         Self { c, s }
     }
     /// Rotates the cached `(cos, sin)` of angle `k` by a small increment `d`, exactly to
-    /// rounding for `|d| ≤ 1e-2` (Taylor series of `sin d`, `cos d` to 7th order: truncation
-    /// below `d⁸/8! ≈ 2.5e-21`); larger increments fall back to `sin_cos`.
+    /// rounding for `|d| ≤ 1e-2`; larger increments fall back to `sin_cos`. The Taylor series
+    /// of `sin d` and `cos d` is cut where its first omitted term falls below rounding
+    /// (relative 1e-17, against ε = 1.1e-16), in three tiers:
+    /// - `|d| ≤ 1e-8` (a Newton correction): `sin d = d` (omitted `d²/6 ≤ 1.7e-17`),
+    ///   `cos d = 1 − d²/2` (omitted `d⁴/24 ≤ 4e-34`);
+    /// - `|d| ≤ 1e-4` (a step's increment): to `d³/6` and `d⁴/24` (omitted `d⁴/120 ≤ 8e-19`,
+    ///   `d⁶/720 ≤ 1.4e-27`);
+    /// - `|d| ≤ 1e-2`: to 7th order (omitted `d⁸/8! ≤ 2.5e-21`).
     #[inline]
     pub fn rotate(&mut self, k: usize, angle: f64, d: f64) {
-        if d.abs() <= 1e-2 {
-            let d2 = d * d;
-            let sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)));
-            let cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0));
-            let (c, s) = (self.c[k], self.s[k]);
-            self.c[k] = c * cd - s * sd;
-            self.s[k] = s * cd + c * sd;
+        let ad = d.abs();
+        let d2 = d * d;
+        let (sd, cd) = if ad <= 1e-8 {
+            (d, 1.0 - 0.5 * d2)
+        } else if ad <= 1e-4 {
+            (
+                d * (1.0 - d2 * (1.0 / 6.0)),
+                1.0 - d2 * (0.5 - d2 * (1.0 / 24.0)),
+            )
+        } else if ad <= 1e-2 {
+            (
+                d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0))),
+                1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0)),
+            )
         } else {
             (self.s[k], self.c[k]) = angle.sin_cos();
-        }
+            return;
+        };
+        let (c, s) = (self.c[k], self.s[k]);
+        self.c[k] = c * cd - s * sd;
+        self.s[k] = s * cd + c * sd;
     }
 
     /// `e(q_k) = (cos, sin)`.
@@ -308,6 +325,11 @@ impl Trig {
 #[inline]
 pub fn wrap_angle(x: f64) -> f64 {
     use std::f64::consts::{PI, TAU};
+    // The common case (a step's increment) is already in range: returned exactly, without
+    // the `fmod` of `rem_euclid` (and without its rounding of x + 2π − 2π for x < 0).
+    if x > -PI && x <= PI {
+        return x;
+    }
     let mut y = x.rem_euclid(TAU);
     if y > PI {
         y -= TAU;

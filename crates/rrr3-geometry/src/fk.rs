@@ -353,8 +353,8 @@ pub struct BranchOptions {
     pub s_threshold: f64,
     /// With a [`Predictor`] that carries the start's cosines and sines, rotate them by the
     /// predicted increment instead of calling `sin_cos` (exact to rounding; see
-    /// [`Trig::rotate`]). An integrator's inner stages use it; a step's end is evaluated
-    /// with fresh `sin_cos` so that rounding never accumulates from step to step.
+    /// [`Trig::rotate`]). On by default; the simulation turns it off at the end of every
+    /// 256th step, so that rounding cannot accumulate from step to step over a long run.
     pub incremental_trig: bool,
 }
 
@@ -367,7 +367,7 @@ impl Default for BranchOptions {
             correction_floor_rad: 1e-6,
             max_halvings: 12,
             s_threshold: SINGULAR_S_THRESHOLD,
-            incremental_trig: false,
+            incremental_trig: true,
         }
     }
 }
@@ -406,6 +406,23 @@ pub fn follow_branch(
     let mut info = FkInfo::default();
     let (q, _) = follow_rec(m, prev, None, theta, opts, 0, &mut info)?;
     Ok((q, info))
+}
+
+/// As [`follow_branch`], also returning the cosines and sines of the solution (those of
+/// Newton's last iterate, rotated from the start's: exact to rounding, see [`Trig::rotate`]),
+/// so that the caller need not call `sin_cos` again.
+///
+/// # Errors
+/// As [`follow_branch`].
+pub fn follow_branch_trig(
+    m: &Manipulator,
+    prev: &Configuration,
+    theta: &Vector3<f64>,
+    opts: &BranchOptions,
+) -> Result<(Configuration, Trig, FkInfo), GeometryError> {
+    let mut info = FkInfo::default();
+    let (q, t) = follow_rec(m, prev, None, theta, opts, 0, &mut info)?;
+    Ok((q, t, info))
 }
 
 /// The rate map at a solved configuration, known to the caller, that the branch follower

@@ -24,7 +24,7 @@ pub use config::{Configuration, Leg, Pose, Sign, TWO_PI_3, Trig, WorkingMode, wr
 pub use error::{BranchJumpKind, GeometryError};
 pub use fk::{
     BranchOptions, FkAllInfo, FkInfo, FkSolution, Predictor, SINGULAR_S_THRESHOLD, follow_branch,
-    follow_branch_with, forward_kinematics_all,
+    follow_branch_trig, follow_branch_with, forward_kinematics_all,
 };
 pub use ik::{OrientationIk, REACH_SLACK_M, inverse_kinematics, platform_vertices, vertex_offsets};
 pub use manipulator::{Body, MIN_BASE_AREA_RATIO, Manipulator, ManipulatorSpec};

@@ -267,9 +267,30 @@ impl Kinematics {
     /// `J̇1·θ̇ = J̇pq·q̇ + Jpq·(J̇qθ·θ̇)`.
     #[inline]
     pub fn point_task(&self, p: &PointChain, rates: &Rates) -> (Matrix2x3<f64>, Vector2<f64>) {
-        let jpq = p.jacobian(&self.trig);
-        let j = jpq * self.j_q_theta();
-        let bias = p.bias(&self.trig, &rates.q_dot) + jpq * rates.jdot_q_theta_theta_dot;
+        // Term by term: column k of Jpq is perp(v) for the term L·e(q_k + δ) = v, so
+        // `J = Σ perp(v)·(row k of Jqθ)` and `J̇·θ̇ = Σ (−v·q̇_k² + perp(v)·(J̇qθθ̇)_k)`,
+        // without forming Jpq (2×7) or Jqθ (7×3).
+        let mut j = Matrix2x3::zeros();
+        let mut bias = Vector2::zeros();
+        let (qd, b) = (&rates.q_dot, &rates.jdot_q_theta_theta_dot);
+        for term in p.terms() {
+            let v = term.vector(&self.trig);
+            let k = term.coord;
+            let col = [-v[1], v[0]];
+            if k < 3 {
+                j[(0, k)] += col[0];
+                j[(1, k)] += col[1];
+            } else {
+                for c in 0..3 {
+                    let r = self.j_phi_theta[(k - 3, c)];
+                    j[(0, c)] += col[0] * r;
+                    j[(1, c)] += col[1] * r;
+                }
+            }
+            let w2 = qd[k] * qd[k];
+            bias[0] += -v[0] * w2 + col[0] * b[k];
+            bias[1] += -v[1] * w2 + col[1] * b[k];
+        }
         (j, bias)
     }
 }
