@@ -104,6 +104,9 @@ const SUMMARY_COLUMNS: &[(&str, usize)] = &[
     ("steps", 1),
     ("rejected_steps", 1),
     ("evaluations", 1),
+    ("e_rms_m", 1),
+    ("e_est_max_m", 1),
+    ("saturated_time_s", 3),
     ("tau_max_abs_nm", 1),
 ];
 

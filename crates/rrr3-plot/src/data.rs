@@ -203,6 +203,11 @@ impl RunData {
                 det_j_eta_phi: opt(det),
                 tau: [v(15), v(16), v(17)].into(),
                 tau_s: [v(18), v(19), opt(taus3)].into(),
+                // Not in the CSV: the command is taken as the applied torque, the estimate
+                // as the true error (what they are in the ideal loop).
+                tau_cmd: [v(15), v(16), v(17)].into(),
+                saturated: [false; 3],
+                error_est_m: [v(12), v(13)],
                 loop_residual_m: opt(resid),
                 kinetic_energy_j: opt(ke),
                 work_j: 0.0,

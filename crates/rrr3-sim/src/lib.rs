@@ -17,6 +17,7 @@ mod error;
 mod grid;
 mod output;
 mod overrides;
+mod robust;
 mod runner;
 #[allow(
     clippy::collapsible_if,
@@ -30,13 +31,15 @@ pub use error::SimError;
 pub use grid::{Grid, GridAxis, GridRow, MAX_GRID_POINTS, Shard, run_grid, run_grid_with_progress};
 pub use output::summary_json;
 pub use output::{CSV_COLUMNS, CsvWriter, RunStats, Summary, record_row, write_csv, write_summary};
+pub use robust::{Actuators, Robustness, Sensors, normal6, plant_start, quantise};
 pub use runner::{
     ControlTiming, DEFAULT_OUTPUT_INTERVAL_S, DEFAULT_S_STOP, Integrator, KeepRecords, Record,
     RecordSink, RunOptions, RunResult, RunSettings, Simulation, State, StopReason,
 };
 pub use scenario::{
-    BARRIER_NULL_DAMPING_PER_S, ControllerConfig, ControllerKind, CorridorConfig, IntegratorConfig,
-    IntegratorKind, ManipulatorConfig, PAPER_TEMPLATE, PathConfig, PathKind, PlantConfig,
-    PotentialKind, RunConfig, ScalingKind, Scenario, StartConfig,
+    ActuatorsConfig, BARRIER_NULL_DAMPING_PER_S, ControllerConfig, ControllerKind, CorridorConfig,
+    IntegratorConfig, IntegratorKind, ManipulatorConfig, PAPER_TEMPLATE, PathConfig, PathKind,
+    PerLeg, PlantConfig, PotentialKind, RunConfig, ScalingKind, Scenario, SensorsConfig,
+    StartConfig,
 };
 pub use sweep::{SweepParam, SweepPoint, sweep, sweep_with};

@@ -203,6 +203,17 @@ pub struct RunStats {
     pub kinetic_energy_start_j: f64,
     /// Largest `|T − T(0) − W|`, joules.
     pub energy_residual_j: f64,
+    /// `∫|e|² dt` over the instants added (trapezoidal), m²·s.
+    pub e_sq_integral_m2_s: f64,
+    /// Time of the first instant, seconds.
+    pub t_start_s: f64,
+    /// Largest norm of the controller's estimated error ([`Record::error_est_m`]), metres.
+    pub e_est_max_m: f64,
+    /// Time each joint's applied torque was clipped at its limit, seconds (an instant's
+    /// flag holds until the next instant: exact under a zero-order hold).
+    pub saturated_time_s: [f64; 3],
+    /// The previous instant (time, |e|², clipped joints), for the time integrals.
+    prev: Option<(f64, f64, [bool; 3])>,
 }
 
 impl Default for RunStats {
@@ -229,6 +240,11 @@ impl RunStats {
             loop_residual_max: 0.0,
             kinetic_energy_start_j: 0.0,
             energy_residual_j: 0.0,
+            e_sq_integral_m2_s: 0.0,
+            t_start_s: 0.0,
+            e_est_max_m: 0.0,
+            saturated_time_s: [0.0; 3],
+            prev: None,
         }
     }
 
@@ -244,7 +260,22 @@ impl RunStats {
     pub fn add(&mut self, r: &Record) {
         if self.samples == 0 {
             self.kinetic_energy_start_j = r.kinetic_energy_j;
+            self.t_start_s = r.t_s;
         }
+        let e_sq = r.error_m[0].powi(2) + r.error_m[1].powi(2);
+        if let Some((t0, e0_sq, sat)) = self.prev {
+            let dt = r.t_s - t0;
+            self.e_sq_integral_m2_s += 0.5 * (e0_sq + e_sq) * dt;
+            for j in 0..3 {
+                if sat[j] {
+                    self.saturated_time_s[j] += dt;
+                }
+            }
+        }
+        self.prev = Some((r.t_s, e_sq, r.saturated));
+        self.e_est_max_m = self
+            .e_est_max_m
+            .max(r.error_est_m[0].hypot(r.error_est_m[1]));
         self.samples += 1;
         self.t_end_s = r.t_s;
         self.alpha_min_rad = self.alpha_min_rad.min(r.config.alpha);
@@ -285,7 +316,7 @@ pub struct Summary {
     pub s_min_abs: f64,
     /// When it occurred, seconds.
     pub t_s_min_abs_s: f64,
-    /// Largest tracking error norm over every step, metres.
+    /// Largest tracking error norm over every step, metres (the plant's true error).
     pub e_max_m: f64,
     /// Smallest torque per joint over every step, N·m.
     pub tau_min_nm: [f64; 3],
@@ -307,6 +338,13 @@ pub struct Summary {
     pub rejected_steps: usize,
     /// Derivative evaluations.
     pub evaluations: usize,
+    /// Root mean square of the tracking error norm over the run (time-weighted), metres.
+    pub e_rms_m: f64,
+    /// Largest norm of the tracking error as the controller estimated it, metres (equal to
+    /// `e_max_m` with exact sensors and the model's geometry).
+    pub e_est_max_m: f64,
+    /// Time each joint's torque was clipped at `actuators.torque_limit_nm`, seconds.
+    pub saturated_time_s: [f64; 3],
 }
 
 impl Summary {
@@ -341,6 +379,13 @@ impl Summary {
             steps: run.steps,
             rejected_steps: run.rejected_steps,
             evaluations: run.evaluations,
+            e_rms_m: if st.t_end_s > st.t_start_s {
+                (st.e_sq_integral_m2_s / (st.t_end_s - st.t_start_s)).sqrt()
+            } else {
+                st.e_max_m
+            },
+            e_est_max_m: st.e_est_max_m,
+            saturated_time_s: st.saturated_time_s,
         }
     }
 }

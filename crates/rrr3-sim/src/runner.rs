@@ -22,6 +22,7 @@ use rrr3_geometry::{
 };
 use rrr3_velocity::{Kinematics, VelocityError};
 
+use crate::robust::{DelayLine, Robustness, plant_start, same_geometry};
 use crate::{RunStats, SimError};
 
 /// The integrated state `(θ, θ̇, W)`.
@@ -294,10 +295,19 @@ pub struct Record {
     pub s: f64,
     /// `det Jηφ`, m⁴.
     pub det_j_eta_phi: f64,
-    /// Applied torque, N·m.
+    /// Applied torque τ, N·m: what the motors give the plant, after the actuators' delay
+    /// and saturation ([`Simulation::robustness`]).
     pub tau: Vector3<f64>,
-    /// Second-task torque τs, N·m.
+    /// Second-task torque τs, N·m (of the controller's output being applied).
     pub tau_s: Vector3<f64>,
+    /// The torque the controller commanded at its latest evaluation, before delay and
+    /// saturation, N·m (equal to `tau` in the ideal loop).
+    pub tau_cmd: Vector3<f64>,
+    /// Which joints' applied torque is clipped at the torque limit.
+    pub saturated: [bool; 3],
+    /// The tracking error as the controller estimated it at its latest evaluation (its own
+    /// FK of the measured θ, its own model), metres. `error_m` is the plant's true error.
+    pub error_est_m: [f64; 2],
     /// `|η|∞`, metres.
     pub loop_residual_m: f64,
     /// Kinetic energy, joules.
@@ -474,7 +484,12 @@ pub struct Simulation {
     /// the paper's exact-model assumption).
     pub model: Model,
     /// A different plant for robustness studies (model mismatch); `None`: the plant is `model`.
+    /// If its geometry differs from `model`'s (link-length errors), the plant has its own FK
+    /// and loop closure: the records show its true configuration, while the controller
+    /// computes from its own FK of the measured θ (`docs/model.md` §9.3).
     pub plant: Option<Model>,
+    /// Sensors and actuators between the controller and the plant (default: the ideal loop).
+    pub robustness: Robustness,
     /// The control law.
     pub controller: Box<dyn Controller>,
     /// The reference trajectory.
@@ -495,10 +510,70 @@ pub struct Simulation {
 }
 
 struct Stage {
+    /// The plant's evaluation (its true configuration).
     eval: StepEval,
+    /// The controller's output being applied (before saturation).
     ctrl: ControlOutput,
+    /// The controller's latest output (`ctrl` unless the actuators delay it).
+    cmd: ControlOutput,
+    /// The output computed at this stage, if the controller ran here.
+    fresh: Option<ControlOutput>,
+    /// The applied torque (after saturation) and the clipped joints.
+    tau: Vector3<f64>,
+    saturated: [bool; 3],
+    /// The controller's own kinematics at its latest evaluation, when it differs from the
+    /// plant's (sensor errors or another geometry): the hint of its next FK.
+    est_kin: Option<Kinematics>,
     deriv: State,
     kinetic_energy_j: f64,
+}
+
+impl Stage {
+    fn hint(&self) -> Hint<'_> {
+        Hint {
+            plant: &self.eval.vel.kin,
+            est: self.est_kin.as_ref(),
+        }
+    }
+
+    fn held(&self) -> Held {
+        Held {
+            out: self.ctrl,
+            cmd: self.cmd,
+        }
+    }
+}
+
+/// Where the branch-following FK of a stage starts: the plant's and the controller's.
+#[derive(Clone, Copy)]
+struct Hint<'a> {
+    plant: &'a Kinematics,
+    est: Option<&'a Kinematics>,
+}
+
+/// A held (zero-order-hold) output: the one applied, and the controller's latest.
+#[derive(Clone, Copy)]
+struct Held {
+    out: ControlOutput,
+    cmd: ControlOutput,
+}
+
+/// What drives the plant at a stage.
+#[derive(Clone, Copy)]
+enum Drive<'a> {
+    /// Evaluate the controller and apply its output.
+    Control,
+    /// Apply a held output; the controller does not run.
+    Hold(&'a Held),
+    /// A control sample with a delay: apply this (older) output, and evaluate the controller
+    /// for the delay line.
+    Delayed(&'a ControlOutput),
+}
+
+impl<'a> Drive<'a> {
+    fn of(held: Option<&'a Held>) -> Self {
+        held.map_or(Drive::Control, Drive::Hold)
+    }
 }
 
 fn stop_from_dynamics(
@@ -617,6 +692,7 @@ impl Simulation {
             fixed_alpha,
             settings,
             blocked: None,
+            robustness: Robustness::default(),
         })
     }
 
@@ -685,25 +761,26 @@ impl Simulation {
         &self,
         t: f64,
         y: &State,
-        hint: &Kinematics,
-        held: Option<&ControlOutput>,
+        hint: Hint<'_>,
+        held: Option<&Held>,
         side: Side,
     ) -> Result<State, StopReason> {
-        self.stage_with(t, y, hint, held, true, side)
+        self.stage_with(t, y, hint, Drive::of(held), true, side)
             .map(|s| s.deriv)
     }
 
     /// One classical RK4 step of size `h` from `(t, y)` with `k1` known; `end_side` is the
     /// side of the reference the last stage sees (`Left` when the step ends on a breakpoint).
     #[inline]
+    #[allow(clippy::too_many_arguments, reason = "internal: one RK4 step's inputs")]
     fn rk4_step(
         &self,
         t: f64,
         h: f64,
         y: &State,
         k1: &State,
-        q0: &Kinematics,
-        held: Option<&ControlOutput>,
+        q0: Hint<'_>,
+        held: Option<&Held>,
         end_side: Side,
     ) -> Result<State, StopReason> {
         let k2 = self.derivative(t + 0.5 * h, &(y + k1 * (0.5 * h)), q0, held, Side::Right)?;
@@ -717,10 +794,107 @@ impl Simulation {
         &self,
         t: f64,
         y: &State,
-        hint: &Kinematics,
-        held: Option<&ControlOutput>,
+        hint: Hint<'_>,
+        drive: Drive<'_>,
     ) -> Result<Stage, StopReason> {
-        self.stage_with(t, y, hint, held, false, Side::Right)
+        self.stage_with(t, y, hint, drive, false, Side::Right)
+    }
+
+    /// The model the plant's configuration comes from: the plant's own if its geometry
+    /// differs from the controller's model, else the controller's (the same FK).
+    #[inline]
+    fn truth_model(&self) -> &Model {
+        match &self.plant {
+            Some(p) if !same_geometry(p.manipulator(), self.model.manipulator()) => p,
+            _ => &self.model,
+        }
+    }
+
+    /// Whether the controller's view differs from the plant's configuration (sensor errors,
+    /// or a plant of another geometry): then it runs its own FK of the measured θ.
+    #[inline]
+    fn estimates_apart(&self) -> bool {
+        !self.robustness.sensors.is_exact() || !std::ptr::eq(self.truth_model(), &self.model)
+    }
+
+    /// The actuators' delay in control samples (0 under continuous control).
+    fn delay_samples(&self) -> usize {
+        match self.settings.control {
+            ControlTiming::Continuous => 0,
+            ControlTiming::Sampled { .. } => self.robustness.actuators.delay_samples,
+        }
+    }
+
+    /// The delay line of a run whose first stage is `first`, if the actuators delay.
+    fn delay_line(&self, first: &Stage) -> Option<DelayLine> {
+        let n = self.delay_samples();
+        (n > 0).then(|| DelayLine::new(n, first.fresh.unwrap_or(first.cmd)))
+    }
+
+    /// The controller at one instant: the measurement of the plant's `(θ, θ̇)`, the
+    /// controller's own evaluation of it when it differs from the plant's (`est_hint` starts
+    /// its FK), and the law. Returns the output and the controller's kinematics (when apart).
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "internal: one controller evaluation's inputs"
+    )]
+    fn control(
+        &self,
+        t: f64,
+        theta: &Vector3<f64>,
+        theta_dot: &Vector3<f64>,
+        eval: &StepEval,
+        est_hint: Option<&Kinematics>,
+        branch: &BranchOptions,
+        side: Side,
+    ) -> Result<(ControlOutput, Option<Kinematics>), StopReason> {
+        let est_eval;
+        let mut theta_dot_m = *theta_dot;
+        let est = if self.estimates_apart() {
+            let sample = match self.settings.control {
+                ControlTiming::Sampled { rate_hz } => Some((t * rate_hz).round() as u64),
+                ControlTiming::Continuous => None,
+            };
+            let (theta_m, td) = self.robustness.sensors.measure(sample, theta, theta_dot);
+            theta_dot_m = td;
+            let hint = est_hint.unwrap_or(&eval.vel.kin);
+            est_eval = self
+                .model
+                .evaluate_from(
+                    hint,
+                    &theta_m,
+                    &theta_dot_m,
+                    self.settings.potential,
+                    branch,
+                )
+                .map_err(|e| stop_from_dynamics(&e, t, &hint.config, &self.model))?;
+            if est_eval.vel.kin.s.abs() < self.settings.s_stop {
+                return Err(StopReason::Singularity {
+                    t_s: t,
+                    s: est_eval.vel.kin.s,
+                    pose: rrr3_geometry::closure::pose_of(
+                        self.model.manipulator(),
+                        &est_eval.config,
+                    ),
+                });
+            }
+            Some(&est_eval)
+        } else {
+            None
+        };
+        let input = ControlInput {
+            model: &self.model,
+            eval: est.unwrap_or(eval),
+            theta_dot: &theta_dot_m,
+            reference: self.reference.at_side(t, side),
+            t_s: t,
+        };
+        let out = self.controller.compute(&input).map_err(|e| match e {
+            ControlError::TaskSingular { det, .. } => StopReason::TaskSingular { t_s: t, det },
+            ControlError::Dynamics(d) => stop_from_dynamics(&d, t, &input.eval.config, &self.model),
+            _ => StopReason::NonFiniteState { t_s: t },
+        })?;
+        Ok((out, est.map(|e| e.vel.kin.clone())))
     }
 
     /// A stage; `inner` marks an integrator's inner stage, whose FK may rotate the step
@@ -730,8 +904,8 @@ impl Simulation {
         &self,
         t: f64,
         y: &State,
-        hint: &Kinematics,
-        held: Option<&ControlOutput>,
+        hint: Hint<'_>,
+        drive: Drive<'_>,
         inner: bool,
         side: Side,
     ) -> Result<Stage, StopReason> {
@@ -742,53 +916,46 @@ impl Simulation {
         let theta_dot = Vector3::new(y[3], y[4], y[5]);
         let mut branch = self.settings.branch;
         branch.incremental_trig = inner;
-        let eval = self
-            .model
-            .evaluate_from(hint, &theta, &theta_dot, self.settings.potential, &branch)
-            .map_err(|e| stop_from_dynamics(&e, t, &hint.config, &self.model))?;
+        let truth = self.truth_model();
+        let eval = truth
+            .evaluate_from(
+                hint.plant,
+                &theta,
+                &theta_dot,
+                self.settings.potential,
+                &branch,
+            )
+            .map_err(|e| stop_from_dynamics(&e, t, &hint.plant.config, truth))?;
         if eval.vel.kin.s.abs() < self.settings.s_stop {
             return Err(StopReason::Singularity {
                 t_s: t,
                 s: eval.vel.kin.s,
-                pose: rrr3_geometry::closure::pose_of(self.model.manipulator(), &eval.config),
+                pose: rrr3_geometry::closure::pose_of(truth.manipulator(), &eval.config),
             });
         }
-        let ctrl = match held {
-            Some(h) => {
-                // Zero-order hold: the torque is held; the error is re-evaluated for the record.
-                let mut c = *h;
-                let pc = self.model.centroid().position(&eval.vel.kin.trig);
-                let rp = self.reference.at_side(t, side);
-                c.error = nalgebra::Vector2::new(pc[0] - rp.r[0], pc[1] - rp.r[1]);
-                c
-            }
-            None => {
-                let input = ControlInput {
-                    model: &self.model,
-                    eval: &eval,
-                    theta_dot: &theta_dot,
-                    reference: self.reference.at_side(t, side),
-                    t_s: t,
+        let (ctrl, cmd, fresh, est_kin) = match drive {
+            Drive::Hold(h) => (h.out, h.cmd, None, hint.est.cloned()),
+            Drive::Control | Drive::Delayed(_) => {
+                let (out, k) =
+                    self.control(t, &theta, &theta_dot, &eval, hint.est, &branch, side)?;
+                let applied = match drive {
+                    Drive::Delayed(d) => *d,
+                    _ => out,
                 };
-                self.controller.compute(&input).map_err(|e| match e {
-                    ControlError::TaskSingular { det, .. } => {
-                        StopReason::TaskSingular { t_s: t, det }
-                    }
-                    ControlError::Dynamics(d) => {
-                        stop_from_dynamics(&d, t, &eval.config, &self.model)
-                    }
-                    _ => StopReason::NonFiniteState { t_s: t },
-                })?
+                (applied, out, Some(out), k)
             }
         };
+        let (tau, saturated) = self.robustness.actuators.saturate(&ctrl.tau);
         let plant_reduced = match &self.plant {
-            Some(p) => p.reduced(&eval.vel.kin, &eval.vel.rates),
-            None => eval.reduced,
+            Some(p) if std::ptr::eq(truth, &self.model) => {
+                p.reduced(&eval.vel.kin, &eval.vel.rates)
+            }
+            _ => eval.reduced,
         };
         let acc = plant_reduced
-            .forward(&ctrl.tau)
-            .map_err(|e| stop_from_dynamics(&e, t, &eval.config, &self.model))?;
-        let power = ctrl.tau.dot(&theta_dot);
+            .forward(&tau)
+            .map_err(|e| stop_from_dynamics(&e, t, &eval.config, truth))?;
+        let power = tau.dot(&theta_dot);
         let deriv = State::from_column_slice(&[
             theta_dot[0],
             theta_dot[1],
@@ -804,15 +971,21 @@ impl Simulation {
         Ok(Stage {
             eval,
             ctrl,
+            cmd,
+            fresh,
+            tau,
+            saturated,
+            est_kin,
             deriv,
             kinetic_energy_j: plant_reduced.kinetic_energy(&theta_dot),
         })
     }
 
     fn record(&self, t: f64, y: &State, st: &Stage) -> Record {
-        let m = self.model.manipulator();
+        let truth = self.truth_model();
+        let m = truth.manipulator();
         let kin = &st.eval.vel.kin;
-        let pc = self.model.centroid().position(&kin.trig);
+        let pc = truth.centroid().position(&kin.trig);
         let rp = self.reference.at(t);
         let theta_dot = Vector3::new(y[3], y[4], y[5]);
         Record {
@@ -824,8 +997,11 @@ impl Simulation {
             error_m: [pc[0] - rp.r[0], pc[1] - rp.r[1]],
             s: kin.s,
             det_j_eta_phi: -m.det_scale() * kin.s,
-            tau: st.ctrl.tau,
+            tau: st.tau,
             tau_s: st.ctrl.tau_s,
+            tau_cmd: st.cmd.tau,
+            saturated: st.saturated,
+            error_est_m: [st.cmd.error[0], st.cmd.error[1]],
             loop_residual_m: rrr3_geometry::closure::eta(m, &kin.trig).amax(),
             kinetic_energy_j: st.kinetic_energy_j,
             work_j: y[6],
@@ -938,7 +1114,41 @@ impl Simulation {
             Ok(k) => k,
             Err(e) => return Ok(stop_from_dynamics(&e.into(), 0.0, &self.start, &self.model)),
         };
-        let first = match self.stage(0.0, &y0, &start_kin, None) {
+        // A plant of its own geometry starts at its own configuration at the same θ.
+        let truth = self.truth_model();
+        let plant_kin = if std::ptr::eq(truth, &self.model) {
+            None
+        } else {
+            let Some(q) = plant_start(truth.manipulator(), &self.start, self.mode) else {
+                return Ok(StopReason::FkNotConverged {
+                    t_s: 0.0,
+                    iterations: 0,
+                    residual_m: f64::INFINITY,
+                });
+            };
+            match Kinematics::new(truth.manipulator(), &q) {
+                Ok(k) => Some(k),
+                Err(e) => return Ok(stop_from_dynamics(&e.into(), 0.0, &q, truth)),
+            }
+        };
+        let hint = match &plant_kin {
+            Some(p) => Hint {
+                plant: p,
+                est: Some(&start_kin),
+            },
+            None => Hint {
+                plant: &start_kin,
+                est: self.estimates_apart().then_some(&start_kin),
+            },
+        };
+        // With a delay, the motors give nothing until the first output arrives.
+        let idle = ControlOutput::default();
+        let drive = if self.delay_samples() > 0 {
+            Drive::Delayed(&idle)
+        } else {
+            Drive::Control
+        };
+        let first = match self.stage(0.0, &y0, hint, drive) {
             Ok(s) => s,
             Err(stop) => return Ok(stop),
         };
@@ -991,7 +1201,8 @@ impl Simulation {
         let stride = self.rk4_stride(dt);
         let breaks = self.reference.breakpoints();
         let period = self.sample_period();
-        let mut held: Option<ControlOutput> = period.map(|_| cur.ctrl);
+        let mut held: Option<Held> = period.map(|_| cur.held());
+        let mut line = self.delay_line(&cur);
         let mut next_sample = period.unwrap_or(f64::INFINITY);
         for k in 0..n_steps {
             let t = k as f64 * dt;
@@ -1010,21 +1221,13 @@ impl Simulation {
                 .iter()
                 .find(|&&b| b > t + 1e-9 * dt && b < t1 - 1e-9 * dt)
             {
-                None => self.rk4_step(t, dt, &y, &cur.deriv, &cur.eval.vel.kin, h, Side::Right),
+                None => self.rk4_step(t, dt, &y, &cur.deriv, cur.hint(), h, Side::Right),
                 Some(&tb) => {
                     counts.2 += 4;
-                    self.rk4_step(t, tb - t, &y, &cur.deriv, &cur.eval.vel.kin, h, Side::Left)
+                    self.rk4_step(t, tb - t, &y, &cur.deriv, cur.hint(), h, Side::Left)
                         .and_then(|ya| {
-                            let mid = self.stage(tb, &ya, &cur.eval.vel.kin, h)?;
-                            self.rk4_step(
-                                tb,
-                                t1 - tb,
-                                &ya,
-                                &mid.deriv,
-                                &mid.eval.vel.kin,
-                                h,
-                                Side::Right,
-                            )
+                            let mid = self.stage(tb, &ya, cur.hint(), Drive::of(h))?;
+                            self.rk4_step(tb, t1 - tb, &ya, &mid.deriv, mid.hint(), h, Side::Right)
                         })
                 }
             };
@@ -1034,12 +1237,12 @@ impl Simulation {
             };
             // The ZOH sample at the end of this step, if one falls due there.
             let sample_now = period.is_some() && t1 >= next_sample - 1e-9 * dt;
-            let s_new = match self.stage(
-                t1,
-                &y1,
-                &cur.eval.vel.kin,
-                if sample_now { None } else { h },
-            ) {
+            let drive = match (&line, sample_now) {
+                (_, false) => Drive::of(h),
+                (Some(l), true) => Drive::Delayed(l.front()),
+                (None, true) => Drive::Control,
+            };
+            let s_new = match self.stage(t1, &y1, cur.hint(), drive) {
                 Ok(s) => s,
                 Err(stop) => return Ok(stop),
             };
@@ -1047,7 +1250,10 @@ impl Simulation {
             if let Some(p) = period
                 && sample_now
             {
-                held = Some(s_new.ctrl);
+                if let (Some(l), Some(f)) = (&mut line, s_new.fresh) {
+                    l.advance(f);
+                }
+                held = Some(s_new.held());
                 while next_sample <= t1 + 1e-9 * dt {
                     next_sample += p;
                 }
@@ -1120,7 +1326,8 @@ impl Simulation {
         let t_end = self.settings.duration_s;
         let breaks = self.reference.breakpoints();
         let period = self.sample_period();
-        let mut held: Option<ControlOutput> = period.map(|_| cur.ctrl);
+        let mut held: Option<Held> = period.map(|_| cur.held());
+        let mut line = self.delay_line(&cur);
         let mut next_sample = period.unwrap_or(f64::INFINITY);
         let mut next_out = out_dt;
         let mut t = 0.0;
@@ -1147,8 +1354,12 @@ impl Simulation {
             if clipped {
                 hs = limit - t;
             }
-            let q0 = &cur.eval.vel.kin;
+            let q0 = cur.hint();
             let hold = held.as_ref();
+            let at_sample_drive = match &line {
+                Some(l) => Drive::Delayed(l.front()),
+                None => Drive::Control,
+            };
             let mut k: [State; 7] = [cur.deriv; 7];
             let mut last_stage: Option<Stage> = None;
             let mut failed: Option<StopReason> = None;
@@ -1170,7 +1381,11 @@ impl Simulation {
                     ti,
                     &yi,
                     q0,
-                    if at_sample { None } else { hold },
+                    if at_sample {
+                        at_sample_drive
+                    } else {
+                        Drive::of(hold)
+                    },
                     false,
                     side,
                 ) {
@@ -1223,7 +1438,10 @@ impl Simulation {
                 if let Some(p) = period
                     && t >= next_sample - 1e-12
                 {
-                    held = Some(cur.ctrl);
+                    if let (Some(l), Some(f)) = (&mut line, cur.fresh) {
+                        l.advance(f);
+                    }
+                    held = Some(cur.held());
                     while next_sample <= t + 1e-12 {
                         next_sample += p;
                     }
@@ -1231,7 +1449,7 @@ impl Simulation {
                 if t >= next_break - 1e-12 {
                     // No first-same-as-last across a breakpoint: the next step starts from the
                     // reference's value after it.
-                    match self.stage(t, &y, &cur.eval.vel.kin, held.as_ref()) {
+                    match self.stage(t, &y, cur.hint(), Drive::of(held.as_ref())) {
                         Ok(s) => cur = s,
                         Err(stop) => return Ok(stop),
                     }
