@@ -206,7 +206,8 @@ fn show(v: &toml::Value) -> String {
 }
 
 /// The grid of `--set` (and the old `--param/--values`), each value checked alone against
-/// `base` through the scenario parser, so that an error names the key and the value.
+/// `base` with the single-valued keys set, through the scenario parser, so that an error
+/// names the key and the value.
 fn grid_of(a: &SweepArgs, base: &Scenario) -> Result<Grid> {
     let mut axes = Vec::new();
     if let (Some(p), Some(v)) = (&a.param, &a.values) {
@@ -232,9 +233,18 @@ fn grid_of(a: &SweepArgs, base: &Scenario) -> Result<Grid> {
     if axes.is_empty() {
         bail!("sweep: give at least one --set KEY=VALUES");
     }
+    // Keys given one value are set first: they hold for the whole grid, and another key's
+    // values may need them (`sensors.noise_std_rad` needs `run.control_rate_hz > 0`).
+    let mut fixed = base.clone();
+    for axis in axes.iter().filter(|a| a.values.len() == 1) {
+        fixed = fixed
+            .with_set(&axis.key, axis.values[0].clone())
+            .with_context(|| format!("--set {}={}", axis.key, show(&axis.values[0])))?;
+    }
     for axis in &axes {
         for v in &axis.values {
-            base.with_set(&axis.key, v.clone())
+            fixed
+                .with_set(&axis.key, v.clone())
                 .with_context(|| format!("--set {}={}", axis.key, show(v)))?;
         }
     }

@@ -214,8 +214,10 @@ const SUMMARY_NUMBERS: &[&str] = &[
     "loop_residual_max",
     "energy_residual_j",
     "wall_time_s",
+    "e_rms_m",
+    "e_est_max_m",
 ];
-const SUMMARY_TRIPLES: &[&str] = &["tau_min_nm", "tau_max_nm"];
+const SUMMARY_TRIPLES: &[&str] = &["tau_min_nm", "tau_max_nm", "saturated_time_s"];
 
 fn read_summary(dir: &Path) -> Value {
     let text = std::fs::read_to_string(dir.join("summary.json")).expect("summary.json");
