@@ -516,14 +516,16 @@ struct Stage {
     ctrl: ControlOutput,
     /// The controller's latest output (`ctrl` unless the actuators delay it).
     cmd: ControlOutput,
-    /// The output computed at this stage, if the controller ran here.
-    fresh: Option<ControlOutput>,
+    /// Whether the controller ran at this stage (then `cmd` is its output).
+    fresh: bool,
     /// The applied torque (after saturation) and the clipped joints.
     tau: Vector3<f64>,
     saturated: [bool; 3],
     /// The controller's own kinematics at its latest evaluation, when it differs from the
-    /// plant's (sensor errors or another geometry): the hint of its next FK.
-    est_kin: Option<Kinematics>,
+    /// plant's (sensor errors or another geometry): the hint of its next FK. Boxed, so that
+    /// the ideal loop does not move it around with every stage (at the cost of one
+    /// allocation per step when the estimate is apart).
+    est_kin: Option<Box<Kinematics>>,
     deriv: State,
     kinetic_energy_j: f64,
 }
@@ -532,7 +534,7 @@ impl Stage {
     fn hint(&self) -> Hint<'_> {
         Hint {
             plant: &self.eval.vel.kin,
-            est: self.est_kin.as_ref(),
+            est: self.est_kin.as_deref(),
         }
     }
 
@@ -828,7 +830,7 @@ impl Simulation {
     /// The delay line of a run whose first stage is `first`, if the actuators delay.
     fn delay_line(&self, first: &Stage) -> Option<DelayLine> {
         let n = self.delay_samples();
-        (n > 0).then(|| DelayLine::new(n, first.fresh.unwrap_or(first.cmd)))
+        (n > 0).then(|| DelayLine::new(n, first.cmd))
     }
 
     /// The controller at one instant: the measurement of the plant's `(θ, θ̇)`, the
@@ -838,6 +840,7 @@ impl Simulation {
         clippy::too_many_arguments,
         reason = "internal: one controller evaluation's inputs"
     )]
+    #[inline(always)]
     fn control(
         &self,
         t: f64,
@@ -847,7 +850,7 @@ impl Simulation {
         est_hint: Option<&Kinematics>,
         branch: &BranchOptions,
         side: Side,
-    ) -> Result<(ControlOutput, Option<Kinematics>), StopReason> {
+    ) -> Result<(ControlOutput, Option<Box<Kinematics>>), StopReason> {
         let est_eval;
         let mut theta_dot_m = *theta_dot;
         let est = if self.estimates_apart() {
@@ -894,7 +897,7 @@ impl Simulation {
             ControlError::Dynamics(d) => stop_from_dynamics(&d, t, &input.eval.config, &self.model),
             _ => StopReason::NonFiniteState { t_s: t },
         })?;
-        Ok((out, est.map(|e| e.vel.kin.clone())))
+        Ok((out, est.map(|e| Box::new(e.vel.kin.clone()))))
     }
 
     /// A stage; `inner` marks an integrator's inner stage, whose FK may rotate the step
@@ -934,7 +937,13 @@ impl Simulation {
             });
         }
         let (ctrl, cmd, fresh, est_kin) = match drive {
-            Drive::Hold(h) => (h.out, h.cmd, None, hint.est.cloned()),
+            // An inner stage is discarded: it needs no hint for a next FK.
+            Drive::Hold(h) => (
+                h.out,
+                h.cmd,
+                false,
+                hint.est.filter(|_| !inner).map(|k| Box::new(k.clone())),
+            ),
             Drive::Control | Drive::Delayed(_) => {
                 let (out, k) =
                     self.control(t, &theta, &theta_dot, &eval, hint.est, &branch, side)?;
@@ -942,7 +951,7 @@ impl Simulation {
                     Drive::Delayed(d) => *d,
                     _ => out,
                 };
-                (applied, out, Some(out), k)
+                (applied, out, true, k)
             }
         };
         let (tau, saturated) = self.robustness.actuators.saturate(&ctrl.tau);
@@ -1250,8 +1259,10 @@ impl Simulation {
             if let Some(p) = period
                 && sample_now
             {
-                if let (Some(l), Some(f)) = (&mut line, s_new.fresh) {
-                    l.advance(f);
+                if let Some(l) = &mut line
+                    && s_new.fresh
+                {
+                    l.advance(s_new.cmd);
                 }
                 held = Some(s_new.held());
                 while next_sample <= t1 + 1e-9 * dt {
@@ -1438,8 +1449,10 @@ impl Simulation {
                 if let Some(p) = period
                     && t >= next_sample - 1e-12
                 {
-                    if let (Some(l), Some(f)) = (&mut line, cur.fresh) {
-                        l.advance(f);
+                    if let Some(l) = &mut line
+                        && cur.fresh
+                    {
+                        l.advance(cur.cmd);
                     }
                     held = Some(cur.held());
                     while next_sample <= t + 1e-12 {
