@@ -287,3 +287,58 @@ fn the_old_param_values_form_is_the_same_sweep() {
     assert_eq!(table.lines().count(), 1 + 3, "{table}");
     assert!(table.lines().next().unwrap_or("").contains("controller.kp"));
 }
+
+#[test]
+fn robustness_keys_sweep_once_their_control_rate_is_set() {
+    let tmp = TempDir::new("robust-grid");
+    let out = tmp.join("out");
+    // The noise needs a sampled controller: a key given one value holds for the whole grid,
+    // so `run.control_rate_hz=1000` makes the noise values valid.
+    let o = rrr3(&[
+        "sweep",
+        "--set",
+        "run.control_rate_hz=1000",
+        "--set",
+        "sensors.noise_std_rad=0,1e-4",
+        "--set",
+        "actuators.torque_limit_nm=0,0.05",
+        "--set",
+        SHORT,
+        "--quiet",
+        "--no-plots",
+        "--out",
+        s(&out),
+    ]);
+    ok(&o);
+    let rows = rows(&out);
+    assert_eq!(rows.len(), 4);
+    for r in &rows {
+        let sat = r["saturated_time_s"].as_array().expect("three joints");
+        assert_eq!(sat.len(), 3);
+        let limited = r["actuators.torque_limit_nm"].as_f64() == Some(0.05);
+        let any = sat.iter().any(|t| t.as_f64().expect("seconds") > 0.0);
+        // The paper's start needs 0.084 and 0.096 N·m on joints 1 and 2: 0.05 clips them
+        // from t = 0; without a limit nothing is clipped.
+        assert_eq!(any, limited, "{r:?}");
+    }
+    let (header, _) = csv_without_wall_time(&out);
+    for col in [
+        "e_rms_m",
+        "e_est_max_m",
+        "saturated_time_s_1",
+        "saturated_time_s_3",
+    ] {
+        assert!(header.iter().any(|h| h == col), "{col}");
+    }
+    // Without the rate the same values are an error naming the key.
+    let o = rrr3(&[
+        "sweep",
+        "--set",
+        "sensors.noise_std_rad=0,1e-4",
+        "--set",
+        SHORT,
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("sensors.noise_std_rad"), "{err}");
+}
