@@ -17,6 +17,7 @@ mod error;
 mod grid;
 mod output;
 mod overrides;
+mod robust;
 mod runner;
 #[allow(
     clippy::collapsible_if,
@@ -32,15 +33,17 @@ pub use output::summary_json;
 pub use output::{
     CSV_COLUMNS, CsvWriter, Outcome, RunStats, Summary, record_row, write_csv, write_summary,
 };
+pub use robust::{Actuators, Robustness, Sensors, normal6, plant_start, quantise};
 pub use runner::{
     ControlTiming, DEFAULT_OUTPUT_INTERVAL_S, DEFAULT_S_STOP, Integrator, KeepRecords, PAPER_DT_S,
     PAPER_DURATION_S, Record, RecordSink, RunOptions, RunResult, RunSettings, Simulation, Stage,
     State, StopReason,
 };
 pub use scenario::{
-    BARRIER_NULL_DAMPING_PER_S, ControllerConfig, ControllerKind, CorridorConfig, IntegratorConfig,
-    IntegratorKind, ManipulatorConfig, PAPER_TEMPLATE, PathConfig, PathKind, PathShape,
-    PlantConfig, PotentialKind, RunConfig, ScalingKind, Scenario, StartConfig,
+    ActuatorsConfig, BARRIER_NULL_DAMPING_PER_S, ControllerConfig, ControllerKind, CorridorConfig,
+    IntegratorConfig, IntegratorKind, ManipulatorConfig, PAPER_TEMPLATE, PathConfig, PathKind,
+    PathShape, PerLeg, PlantConfig, PotentialKind, RunConfig, ScalingKind, Scenario, SensorsConfig,
+    StartConfig,
 };
 pub use sweep::{SweepParam, SweepPoint, sweep, sweep_with};
 
