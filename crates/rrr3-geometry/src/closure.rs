@@ -40,10 +40,16 @@ pub fn loop_residual(m: &Manipulator, q: &Configuration) -> f64 {
 /// `Jηθ = ∂η/∂θ` (4×3).
 #[inline]
 pub fn j_eta_theta(m: &Manipulator, t: &Trig) -> Matrix4x3<f64> {
+    j_eta_theta_of([m.l(0), m.l(1), m.l(2)], t)
+}
+
+/// [`j_eta_theta`] from the active lengths `l` alone.
+#[inline]
+pub fn j_eta_theta_of(l: [f64; 3], t: &Trig) -> Matrix4x3<f64> {
     let mut j = Matrix4x3::zeros();
     let d = |i: usize| {
         let p = perp(t.e(i));
-        [m.l(i) * p[0], m.l(i) * p[1]]
+        [l[i] * p[0], l[i] * p[1]]
     };
     let (d0, d1, d2) = (d(0), d(1), d(2));
     for c in 0..2 {
@@ -58,13 +64,18 @@ pub fn j_eta_theta(m: &Manipulator, t: &Trig) -> Matrix4x3<f64> {
 /// `Jηφ = ∂η/∂φ_p` (4×4), columns `φ1, φ2, φ3, α`.
 #[inline]
 pub fn j_eta_phi(m: &Manipulator, t: &Trig) -> Matrix4<f64> {
+    j_eta_phi_of([m.r(0), m.r(1), m.r(2)], m.a(), t)
+}
+
+/// [`j_eta_phi`] from the passive lengths `r` and the platform side `a` alone.
+#[inline]
+pub fn j_eta_phi_of(r: [f64; 3], a: f64, t: &Trig) -> Matrix4<f64> {
     let mut j = Matrix4::zeros();
-    let a = m.a();
     let pa = perp(t.e(6));
     let pa2 = perp(t.e_alpha_2pi3());
     let d = |i: usize| {
         let p = perp(t.e(3 + i));
-        [m.r(i) * p[0], m.r(i) * p[1]]
+        [r[i] * p[0], r[i] * p[1]]
     };
     let (d0, d1, d2) = (d(0), d(1), d(2));
     for c in 0..2 {

@@ -925,8 +925,17 @@ impl Simulation {
         held: Option<&Held>,
         side: Side,
     ) -> Result<State, StopReason> {
-        self.stage_with(t, y, hint, Drive::of(held), true, true, side)
-            .map(|s| s.deriv)
+        // Only the derivative is kept: the stage's parts are never gathered into a Stage.
+        self.stage_impl(
+            t,
+            y,
+            hint,
+            Drive::of(held),
+            true,
+            true,
+            side,
+            |_, _, _, _, _, _, _, deriv, _| deriv,
+        )
     }
 
     /// One classical RK4 step of size `h` from `(t, y)` with `k1` known; `end_side` is the
@@ -1072,6 +1081,57 @@ impl Simulation {
         incremental_trig: bool,
         side: Side,
     ) -> Result<Stage, StopReason> {
+        self.stage_impl(
+            t,
+            y,
+            hint,
+            drive,
+            inner,
+            incremental_trig,
+            side,
+            |eval, ctrl, cmd, fresh, tau, saturated, est_kin, deriv, plant_reduced| Stage {
+                kinetic_energy_j: plant_reduced.kinetic_energy(&Vector3::new(y[3], y[4], y[5])),
+                eval,
+                ctrl,
+                cmd,
+                fresh,
+                tau,
+                saturated,
+                est_kin,
+                deriv,
+            },
+        )
+    }
+
+    /// The body of [`Simulation::stage_with`], handing its parts to `finish` (an inner stage
+    /// keeps only the derivative, and so never moves the ~1 kB evaluation into a `Stage`).
+    #[allow(
+        clippy::too_many_arguments,
+        clippy::type_complexity,
+        reason = "internal: one stage's inputs and the parts it hands on"
+    )]
+    #[inline(always)]
+    fn stage_impl<R>(
+        &self,
+        t: f64,
+        y: &State,
+        hint: Hint<'_>,
+        drive: Drive<'_>,
+        inner: bool,
+        incremental_trig: bool,
+        side: Side,
+        finish: impl FnOnce(
+            StepEval,
+            ControlOutput,
+            ControlOutput,
+            bool,
+            Vector3<f64>,
+            [bool; 3],
+            Option<Box<Kinematics>>,
+            State,
+            &rrr3_dynamics::Reduced,
+        ) -> R,
+    ) -> Result<R, StopReason> {
         if !y.iter().all(|v| v.is_finite()) {
             return Err(StopReason::NonFiniteState { t_s: t });
         }
@@ -1137,7 +1197,7 @@ impl Simulation {
         if !deriv.iter().all(|v| v.is_finite()) {
             return Err(StopReason::NonFiniteState { t_s: t });
         }
-        Ok(Stage {
+        Ok(finish(
             eval,
             ctrl,
             cmd,
@@ -1146,8 +1206,8 @@ impl Simulation {
             saturated,
             est_kin,
             deriv,
-            kinetic_energy_j: plant_reduced.kinetic_energy(&theta_dot),
-        })
+            &plant_reduced,
+        ))
     }
 
     fn record(&self, t: f64, y: &State, st: &Stage) -> Record {

@@ -4,7 +4,7 @@ use nalgebra::{
     Matrix2x3, Matrix3, Matrix4, Matrix4x3, RowVector3, RowVector4, SMatrix, SVector, Vector2,
     Vector3, Vector4,
 };
-use rrr3_geometry::closure::{self, PassiveSolver, ds_dphi, j_eta_phi, j_eta_theta, singularity_s};
+use rrr3_geometry::closure::{self, PassiveSolver, ds_dphi, j_eta_theta, singularity_s};
 use rrr3_geometry::{Configuration, Manipulator, PotentialScale, Trig};
 
 use crate::{PointChain, VelocityError};
@@ -22,11 +22,12 @@ pub const S_THRESHOLD: f64 = rrr3_geometry::SINGULAR_S_THRESHOLD;
 pub struct Kinematics {
     config: Configuration,
     trig: Trig,
-    j_eta_theta: Matrix4x3<f64>,
-    j_eta_phi: Matrix4<f64>,
     j_phi_theta: Matrix4x3<f64>,
     s: f64,
     solver: PassiveSolver,
+    /// `l1, l2, l3, r1, r2, r3, a`: what Jηθ and Jηφ need besides the trig (they are
+    /// rebuilt on demand, so the hot path does not carry 224 bytes it rarely reads).
+    lengths: [f64; 7],
 }
 
 /// Rates of the whole mechanism for given active rates θ̇.
@@ -84,7 +85,6 @@ impl Kinematics {
             return Err(singular);
         }
         let j_eta_theta = j_eta_theta(m, &trig);
-        let j_eta_phi = j_eta_phi(m, &trig);
         let Some(solver) = PassiveSolver::new(m, &trig, s_threshold) else {
             return Err(singular);
         };
@@ -92,11 +92,10 @@ impl Kinematics {
         Ok(Self {
             config: *q,
             trig,
-            j_eta_theta,
-            j_eta_phi,
             j_phi_theta: -x,
             s,
             solver,
+            lengths: [m.l(0), m.l(1), m.l(2), m.r(0), m.r(1), m.r(2), m.a()],
         })
     }
 
@@ -112,16 +111,18 @@ impl Kinematics {
         &self.trig
     }
 
-    /// `Jηθ` (4×3).
+    /// `Jηθ` (4×3), built from the trig.
     #[inline]
-    pub fn j_eta_theta(&self) -> &Matrix4x3<f64> {
-        &self.j_eta_theta
+    pub fn j_eta_theta(&self) -> Matrix4x3<f64> {
+        let l = &self.lengths;
+        closure::j_eta_theta_of([l[0], l[1], l[2]], &self.trig)
     }
 
-    /// `Jηφ` (4×4).
+    /// `Jηφ` (4×4), built from the trig.
     #[inline]
-    pub fn j_eta_phi(&self) -> &Matrix4<f64> {
-        &self.j_eta_phi
+    pub fn j_eta_phi(&self) -> Matrix4<f64> {
+        let l = &self.lengths;
+        closure::j_eta_phi_of([l[3], l[4], l[5]], l[6], &self.trig)
     }
 
     /// `Jφθ = −Jηφ⁻¹·Jηθ` (4×3, eq. 12).
@@ -139,7 +140,7 @@ impl Kinematics {
     /// `det Jηφ`, equal to `−a·r1·r2·r3·S` (eq. 36).
     #[inline]
     pub fn det_j_eta_phi(&self) -> f64 {
-        self.j_eta_phi.determinant()
+        self.j_eta_phi().determinant()
     }
 
     /// Solves `Jηφ·x = rhs` (closed form, see [`PassiveSolver`]).
@@ -151,8 +152,9 @@ impl Kinematics {
     /// `Jηq = [Jηθ Jηφ]` (4×7).
     pub fn j_eta_q(&self) -> SMatrix<f64, 4, 7> {
         let mut j = SMatrix::<f64, 4, 7>::zeros();
-        j.fixed_view_mut::<4, 3>(0, 0).copy_from(&self.j_eta_theta);
-        j.fixed_view_mut::<4, 4>(0, 3).copy_from(&self.j_eta_phi);
+        j.fixed_view_mut::<4, 3>(0, 0)
+            .copy_from(&self.j_eta_theta());
+        j.fixed_view_mut::<4, 4>(0, 3).copy_from(&self.j_eta_phi());
         j
     }
 
