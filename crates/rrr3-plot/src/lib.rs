@@ -37,4 +37,8 @@ pub use rrr3_analysis::Region;
 mod matrix;
 pub use matrix::{CellOutcome, ColumnGroup, SuccessMatrix, write_success_matrix};
 mod sweep_fig;
+mod work_precision;
 pub use sweep_fig::{SweepAxis, SweepCell, SweepFigure, write_sweep_figures};
+pub use work_precision::{
+    WorkPrecision, WorkPrecisionPoint, WorkPrecisionSeries, write_work_precision,
+};
