@@ -380,7 +380,8 @@ impl Model {
     }
 
     /// The reduced model (eq. 26) without forming 7×7 matrices, from the sparse mass matrix
-    /// of [`MassConstants`]: `Mθ = Σ_kl M_kl·r_kᵀ r_l` over the rows `r_k` of `Jqθ` (unit rows
+    /// (a constant diagonal and one `A·cos − B·sin` term per coupled coordinate pair, computed
+    /// once per model): `Mθ = Σ_kl M_kl·r_kᵀ r_l` over the rows `r_k` of `Jqθ` (unit rows
     /// for θ, rows of Jφθ for φ and α), and `Cθθ̇ = Jqθᵀ·(M·J̇qθθ̇ + C·q̇)` with the planar
     /// centripetal form `(C·q̇)_k = Σ_l Y_kl·q̇_l²`, `Y_kl = A sin(q_k − q_l) + B cos(q_k − q_l)`
     /// for a pair `k < l` and `Y_lk = −Y_kl`. The hot path; [`Model::reduced_from_full`] is the
