@@ -8,9 +8,9 @@
 //! Group `step`: `step_fk_dynamics`, one step of the simulation's hot path without the control
 //! law: [`Model::evaluate`] (branch-following FK from the start configuration to θ + Δθ, the
 //! velocity set, the reduced model) followed by [`Reduced::forward`](rrr3::dynamics::Reduced);
-//! and `step_fk_dynamics_from`, the same through [`Model::evaluate_from`], the form the
+//! and `step_fk_dynamics_from`, the same through [`Model::evaluate_from_into`], the form the
 //! simulation's integrator calls (FK predicted from the step start's factored Jacobians, FK's
-//! cosines and sines reused by the velocity layer).
+//! cosines and sines reused by the velocity layer, the evaluation built in place).
 
 mod common;
 
@@ -44,7 +44,7 @@ fn dynamics(c: &mut Criterion) {
 }
 
 fn step(c: &mut Criterion) {
-    let case = common::Step::new();
+    let mut case = common::Step::new();
     let mut g = c.benchmark_group("step");
     g.bench_function("step_fk_dynamics", |b| b.iter(|| case.step_fk_dynamics()));
     g.bench_function("step_fk_dynamics_from", |b| {

@@ -23,7 +23,8 @@ fn run(case: &str, n: usize) -> Result<(), String> {
     // Every case is warmed once outside `measured` (lazy statics, first-touch costs).
     macro_rules! go {
         ($setup:expr, $call:ident) => {{
-            let c = $setup;
+            #[allow(unused_mut, reason = "only some cases take `&mut self`")]
+            let mut c = $setup;
             black_box(c.$call());
             measured(n, &mut || c.$call());
         }};

@@ -31,7 +31,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use rrr3::sim::{Grid, GridAxis, Scenario, Shard, run_grid};
 
 fn sim_benches(c: &mut Criterion) {
-    let cl = common::ClosedLoop::new();
+    let mut cl = common::ClosedLoop::new();
     let mut g = c.benchmark_group("sim");
     g.bench_function("closed_loop_step_rk4", |b| {
         b.iter(|| cl.closed_loop_step_rk4())

@@ -236,14 +236,18 @@ fn closed_loop_steps_allocate_nothing() {
     ]);
     let kin = rrr3::velocity::Kinematics::new(sim.model.manipulator(), q).expect("regular start");
     let mut cur = sim.evaluate(0.0, &y, &kin).expect("regular start");
+    let mut next = cur.clone();
     let dt = 1e-4;
     // One step outside the measurement.
-    (y, cur) = sim.step(0.0, dt, &y, &cur).expect("a regular step");
+    y = sim
+        .step(0.0, dt, &y, &cur, &mut next)
+        .expect("a regular step");
     let steps = 200;
     let (count, result) = allocations_in(|| {
         for n in 1..=steps {
-            match sim.step(n as f64 * dt, dt, &y, &cur) {
-                Ok(next) => (y, cur) = next,
+            std::mem::swap(&mut cur, &mut next);
+            match sim.step(n as f64 * dt, dt, &y, &cur, &mut next) {
+                Ok(y1) => y = y1,
                 Err(stop) => return Err((n, stop)),
             }
         }

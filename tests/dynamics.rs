@@ -408,6 +408,41 @@ proptest! {
         prop_assert!((a.reduced.c_theta_theta_dot() - b.reduced.c_theta_theta_dot()).amax() <= rel * c_scale);
     }
 
+    /// [`Model::evaluate_from_into`] builds, in a buffer holding an unrelated evaluation,
+    /// exactly what [`Model::evaluate_from`] returns: the same operations on the same inputs,
+    /// so bit for bit, with nothing left over from the buffer's earlier contents.
+    #[test]
+    fn evaluate_from_into_equals_evaluate_from(
+        q in configuration(), q_other in configuration(), td in theta_dot(), step in vector3(1.0)
+    ) {
+        let model = Model::paper();
+        let m = model.manipulator();
+        let opts = BranchOptions::default();
+        let scale = PotentialScale::default();
+        let kin = Kinematics::new(m, &q).unwrap();
+        let theta = q.theta + step * (EVALUATE_STEP * kin.s() * kin.s());
+        let by_value = model.evaluate_from(&kin, &theta, &td, scale, &opts).unwrap();
+        let kin_other = Kinematics::new(m, &q_other).unwrap();
+        let mut out = model
+            .evaluate_from(&kin_other, &q_other.theta, &(td * -2.0), scale, &opts)
+            .unwrap();
+        model.evaluate_from_into(&kin, &theta, &td, scale, &opts, &mut out).unwrap();
+        prop_assert_eq!(out.config, by_value.config);
+        prop_assert_eq!(out.fk, by_value.fk);
+        prop_assert_eq!(out.vel.kin.trig(), by_value.vel.kin.trig());
+        prop_assert_eq!(out.vel.kin.j_phi_theta(), by_value.vel.kin.j_phi_theta());
+        prop_assert_eq!(out.vel.kin.s(), by_value.vel.kin.s());
+        prop_assert_eq!(out.vel.kin.j_eta_phi(), by_value.vel.kin.j_eta_phi());
+        prop_assert_eq!(out.vel.rates, by_value.vel.rates);
+        prop_assert_eq!(out.vel.j1, by_value.vel.j1);
+        prop_assert_eq!(out.vel.j1_dot_theta_dot, by_value.vel.j1_dot_theta_dot);
+        prop_assert_eq!(out.vel.dp_dtheta, by_value.vel.dp_dtheta);
+        prop_assert_eq!(out.reduced.m_theta(), by_value.reduced.m_theta());
+        prop_assert_eq!(out.reduced.c_theta_theta_dot(), by_value.reduced.c_theta_theta_dot());
+        let tau = Vector3::new(0.1, -0.2, 0.3);
+        prop_assert_eq!(out.reduced.forward(&tau).unwrap(), by_value.reduced.forward(&tau).unwrap());
+    }
+
     /// `Cθ·θ̇` equals Lagrange's equations on the reduced kinetic energy
     /// `T(θ, θ̇) = ½ θ̇ᵀ Mθ(θ) θ̇` with θ̈ = 0: `Cθθ̇ = Ṁθ θ̇ − ∂T/∂θ`, where Ṁθ is the derivative
     /// of Mθ along `θ(t) = θ + t θ̇` and `∂T/∂θ_k = ½ θ̇ᵀ (∂Mθ/∂θ_k) θ̇`, both by finite

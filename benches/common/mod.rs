@@ -10,7 +10,7 @@ use std::hint::black_box;
 use std::path::Path;
 
 use nalgebra::Vector3;
-use rrr3::dynamics::Model;
+use rrr3::dynamics::{Model, StepEval};
 use rrr3::geometry::{
     BranchOptions, Configuration, Manipulator, PotentialScale, follow_branch,
     forward_kinematics_all,
@@ -117,6 +117,8 @@ pub struct Step {
     pub tau: Vector3<f64>,
     pub opts: BranchOptions,
     pub scale: PotentialScale,
+    /// Where `step_fk_dynamics_from` builds its evaluation.
+    pub out: StepEval,
 }
 
 impl Step {
@@ -124,15 +126,22 @@ impl Step {
         let (m, q0) = rrr3::reference::paper_start();
         let model = Model::new(m);
         let kin0 = Kinematics::new(model.manipulator(), &q0).expect("regular start");
-        let s = Self {
+        let theta_dot = Vector3::from(THETA_DOT);
+        let opts = BranchOptions::default();
+        let scale = PotentialScale::default();
+        let out = model
+            .evaluate_from(&kin0, &q0.theta, &theta_dot, scale, &opts)
+            .expect("the start is regular");
+        let mut s = Self {
             theta: q0.theta + rrr3::reference::seeded_dtheta(STEP_SEED, DTHETA_RAD),
             model,
             q0,
             kin0,
-            theta_dot: Vector3::from(THETA_DOT),
+            theta_dot,
             tau: Vector3::from(TAU),
-            opts: BranchOptions::default(),
-            scale: PotentialScale::default(),
+            opts,
+            scale,
+            out,
         };
         // The step must succeed (an error would be measured as a fast no-op).
         s.step_fk_dynamics();
@@ -157,19 +166,21 @@ impl Step {
             .expect("regular step")
     }
 
+    /// The runner's call: [`Model::evaluate_from_into`], building the evaluation in place.
     #[inline]
-    pub fn step_fk_dynamics_from(&self) -> Vector3<f64> {
-        let ev = self
-            .model
-            .evaluate_from(
+    pub fn step_fk_dynamics_from(&mut self) -> Vector3<f64> {
+        self.model
+            .evaluate_from_into(
                 black_box(&self.kin0),
                 black_box(&self.theta),
                 black_box(&self.theta_dot),
                 self.scale,
                 &self.opts,
+                black_box(&mut self.out),
             )
             .expect("regular step");
-        ev.reduced
+        self.out
+            .reduced
             .forward(black_box(&self.tau))
             .expect("regular step")
     }
@@ -196,6 +207,8 @@ pub struct ClosedLoop {
     pub t_s: f64,
     pub y: State,
     pub start: Stage,
+    /// Where each call builds the step's end (the runner alternates two stages).
+    pub end: Stage,
 }
 
 impl ClosedLoop {
@@ -211,7 +224,10 @@ impl ClosedLoop {
         let y0 = state_of(&sim.start.theta, &sim.theta_dot0, 0.0);
         let kin0 = Kinematics::new(sim.model.manipulator(), &sim.start).expect("regular start");
         let first = sim.evaluate(0.0, &y0, &kin0).expect("regular start");
-        let (y1, _) = sim.step(0.0, dt_s, &y0, &first).expect("a regular step");
+        let mut end = first.clone();
+        let y1 = sim
+            .step(0.0, dt_s, &y0, &first, &mut end)
+            .expect("a regular step");
         let mut one = sc.clone();
         one.run.duration_s = dt_s;
         let rec = one.build(Path::new(".")).expect("builds").run().records[1];
@@ -235,21 +251,22 @@ impl ClosedLoop {
             dt_s,
             t_s: last.t_s,
             y,
+            end: start.clone(),
             start,
         }
     }
 
     #[inline]
-    pub fn closed_loop_step_rk4(&self) -> State {
+    pub fn closed_loop_step_rk4(&mut self) -> State {
         self.sim
             .step(
                 black_box(self.t_s),
                 self.dt_s,
                 black_box(&self.y),
                 black_box(&self.start),
+                black_box(&mut self.end),
             )
             .expect("a regular step")
-            .0
     }
 
     #[inline]

@@ -13,7 +13,8 @@
 //! - the multiplier form (eq. 21) as one KKT solve, which also gives the constraint forces
 //!   that the loop-closing joints carry ([`Model::multipliers`], [`MultiplierSolution`]);
 //! - the per-step evaluation: branch-following FK, the velocity set and the reduced model in one
-//!   call ([`Model::evaluate`], [`Model::evaluate_from`], [`StepEval`]).
+//!   call ([`Model::evaluate`], [`Model::evaluate_from`], [`Model::evaluate_from_into`],
+//!   [`StepEval`]).
 //!
 //! The per-step functions keep their matrices on the stack (a counting-allocator test holds the
 //! evaluation of a step that branch-following FK does not have to halve to zero allocations). The

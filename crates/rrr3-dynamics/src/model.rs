@@ -600,6 +600,40 @@ impl Model {
         Ok(self.finish(config, fk, kin, theta_dot, scale))
     }
 
+    /// As [`Model::evaluate_from`], writing the evaluation into `out` where it lives (the
+    /// runner keeps its stages in place, so that no ~1 kB evaluation is moved per call).
+    /// `out` may hold any earlier evaluation; on error its contents are unspecified, though
+    /// still a value of the type.
+    ///
+    /// # Errors
+    /// As [`Model::evaluate`].
+    #[inline(always)]
+    pub fn evaluate_from_into(
+        &self,
+        prev: &Kinematics,
+        theta: &Vector3<f64>,
+        theta_dot: &Vector3<f64>,
+        scale: PotentialScale,
+        opts: &BranchOptions,
+        out: &mut StepEval,
+    ) -> Result<(), DynamicsError> {
+        check_state(theta, theta_dot)?;
+        let (config, trig, fk) =
+            follow_branch_with(&self.manip, prev.config(), prev.predictor(), theta, opts)?;
+        out.vel
+            .kin
+            .set_with_trig(&self.manip, &config, &trig, opts.s_threshold)?;
+        out.config = config;
+        out.fk = fk;
+        let vel = &mut out.vel;
+        let kin = &vel.kin;
+        vel.rates = kin.rates(&self.manip, theta_dot);
+        (vel.j1, vel.j1_dot_theta_dot) = kin.point_task(&self.centroid, &vel.rates);
+        vel.dp_dtheta = kin.dp_dtheta(&self.manip, scale);
+        out.reduced = self.reduced(kin, &vel.rates);
+        Ok(())
+    }
+
     /// The velocity set and the reduced model at a solved configuration.
     #[inline(always)]
     fn finish(

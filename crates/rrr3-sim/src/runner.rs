@@ -13,14 +13,14 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use nalgebra::{SVector, Vector3};
+use nalgebra::{Matrix2x3, Matrix3, RowVector3, SVector, Vector2, Vector3};
 use rrr3_control::{ControlError, ControlInput, ControlOutput, Controller, Reference, Side};
-use rrr3_dynamics::{DynamicsError, Model, StepEval};
+use rrr3_dynamics::{DynamicsError, Model, Reduced, StepEval};
 use rrr3_geometry::{
-    BranchJumpKind, BranchOptions, Configuration, GeometryError, Leg, OrientationIk, Pose,
+    BranchJumpKind, BranchOptions, Configuration, FkInfo, GeometryError, Leg, OrientationIk, Pose,
     PotentialScale, WorkingMode, inverse_kinematics,
 };
-use rrr3_velocity::{Kinematics, VelocityError};
+use rrr3_velocity::{Kinematics, Rates, VelocityError, VelocitySet};
 
 use crate::robust::{DelayLine, Robustness, plant_start, same_geometry};
 use crate::{RunStats, SimError};
@@ -599,7 +599,50 @@ pub struct Stage {
     kinetic_energy_j: f64,
 }
 
+/// A stage's parts besides the plant's evaluation (which is built where it lives).
+struct StageParts {
+    ctrl: ControlOutput,
+    cmd: ControlOutput,
+    fresh: bool,
+    tau: Vector3<f64>,
+    saturated: [bool; 3],
+    est_kin: Option<Box<Kinematics>>,
+    deriv: State,
+    kinetic_energy_j: f64,
+}
+
 impl Stage {
+    /// A stage to build in: the evaluation is `kin`'s at rest, everything else zero. Its
+    /// contents are never read before a stage is built into it.
+    fn empty(kin: &Kinematics) -> Self {
+        Stage {
+            eval: StepEval {
+                config: *kin.config(),
+                fk: FkInfo::default(),
+                vel: VelocitySet {
+                    kin: kin.clone(),
+                    rates: Rates {
+                        theta_dot: Vector3::zeros(),
+                        q_dot: SVector::zeros(),
+                        jdot_q_theta_theta_dot: SVector::zeros(),
+                    },
+                    j1: Matrix2x3::zeros(),
+                    j1_dot_theta_dot: Vector2::zeros(),
+                    dp_dtheta: RowVector3::zeros(),
+                },
+                reduced: Reduced::new(Matrix3::identity(), Vector3::zeros(), kin.s()),
+            },
+            ctrl: ControlOutput::default(),
+            cmd: ControlOutput::default(),
+            fresh: false,
+            tau: Vector3::zeros(),
+            saturated: [false; 3],
+            est_kin: None,
+            deriv: State::zeros(),
+            kinetic_energy_j: 0.0,
+        }
+    }
+
     fn hint(&self) -> Hint<'_> {
         Hint {
             plant: &self.eval.vel.kin,
@@ -845,8 +888,11 @@ impl Simulation {
     /// One RK4 step of size `dt_s` from `(t_s, y)`, whose evaluation is `start`, exactly as
     /// [`Simulation::run`] takes it under continuous control: three inner stages, a split at
     /// a jump of the reference's acceleration inside the step, and the evaluation at the
-    /// step's end (the next step's `start`). Exposed so that benchmarks and tests time and
-    /// check the runner's own step rather than a copy of it.
+    /// step's end, written into `end` (the next step's `start`; the run alternates two
+    /// stages, so that no evaluation is moved). Returns the state at the step's end. `end`
+    /// may hold any earlier stage; after an error its contents are unspecified. Exposed so
+    /// that benchmarks and tests time and check the runner's own step rather than a copy of
+    /// it.
     ///
     /// # Errors
     /// The [`StopReason`] the run would stop with in this step.
@@ -856,9 +902,10 @@ impl Simulation {
         dt_s: f64,
         y: &State,
         start: &Stage,
-    ) -> Result<(State, Stage), StopReason> {
-        self.rk4_advance(t_s, t_s + dt_s, y, start, None, Drive::Control, false)
-            .map(|(y1, s, _)| (y1, s))
+        end: &mut Stage,
+    ) -> Result<State, StopReason> {
+        self.rk4_advance(t_s, t_s + dt_s, y, start, None, Drive::Control, false, end)
+            .map(|(y1, _)| y1)
     }
 
     /// The derivative `(θ̇, θ̈, τ·θ̇)` at a stage.
@@ -870,8 +917,9 @@ impl Simulation {
     /// (`None`: continuous control), `end` what drives the plant at the step's end (the
     /// control sample, if one falls due there), `fresh_trig` whether the end's FK calls
     /// `sin_cos` afresh instead of rotating the step start's (the run does so every
-    /// [`FRESH_TRIG_EVERY`] steps, so that rounding cannot accumulate). Also returns the
-    /// evaluations it made.
+    /// [`FRESH_TRIG_EVERY`] steps, so that rounding cannot accumulate). The evaluation at
+    /// the step's end is written into `out` (whose evaluation is also the inner stages'
+    /// scratch). Returns the new state and the number of evaluations made.
     #[allow(
         clippy::too_many_arguments,
         reason = "internal: the run loop's state for one step"
@@ -886,37 +934,77 @@ impl Simulation {
         held: Option<&Held>,
         end: Drive<'_>,
         fresh_trig: bool,
-    ) -> Result<(State, Stage, usize), StopReason> {
+        out: &mut Stage,
+    ) -> Result<(State, usize), StopReason> {
         let dt = t1 - t;
-        let mut evals = 4;
         // A jump of the reference acceleration inside the step: split the step there, so
         // that RK4 never integrates across a discontinuity of its right-hand side.
-        let (y1, end_hint) = match self
+        let split = self
             .reference
             .breakpoints()
             .iter()
-            .find(|&&b| b > t + 1e-9 * dt && b < t1 - 1e-9 * dt)
-        {
-            None => (
-                self.rk4_step(t, dt, y, &cur.deriv, cur.hint(), held, Side::Right)?,
-                None,
-            ),
+            .find(|&&b| b > t + 1e-9 * dt && b < t1 - 1e-9 * dt);
+        let (y1, evals) = match split {
+            None => {
+                let y1 = self.rk4_step(
+                    t,
+                    dt,
+                    y,
+                    &cur.deriv,
+                    cur.hint(),
+                    held,
+                    Side::Right,
+                    &mut out.eval,
+                )?;
+                self.stage_into(t1, &y1, cur.hint(), end, !fresh_trig, Side::Right, out)?;
+                (y1, 4)
+            }
             Some(&tb) => {
-                evals += 4;
-                let ya = self.rk4_step(t, tb - t, y, &cur.deriv, cur.hint(), held, Side::Left)?;
-                let mid = self.stage(tb, &ya, cur.hint(), Drive::of(held))?;
-                let y1 =
-                    self.rk4_step(tb, t1 - tb, &ya, &mid.deriv, mid.hint(), held, Side::Right)?;
-                (y1, Some(mid))
+                let ya = self.rk4_step(
+                    t,
+                    tb - t,
+                    y,
+                    &cur.deriv,
+                    cur.hint(),
+                    held,
+                    Side::Left,
+                    &mut out.eval,
+                )?;
+                // Rare (once per breakpoint): the mid stage is a copy, then built in place.
+                let mut mid = cur.clone();
+                self.stage_into(
+                    tb,
+                    &ya,
+                    cur.hint(),
+                    Drive::of(held),
+                    false,
+                    Side::Right,
+                    &mut mid,
+                )?;
+                let y1 = self.rk4_step(
+                    tb,
+                    t1 - tb,
+                    &ya,
+                    &mid.deriv,
+                    mid.hint(),
+                    held,
+                    Side::Right,
+                    &mut out.eval,
+                )?;
+                self.stage_into(t1, &y1, mid.hint(), end, !fresh_trig, Side::Right, out)?;
+                (y1, 8)
             }
         };
-        let hint = end_hint.as_ref().map_or(cur.hint(), Stage::hint);
-        let end = self.stage_with(t1, &y1, hint, end, false, !fresh_trig, Side::Right)?;
-        Ok((y1, end, evals))
+        Ok((y1, evals))
     }
 
-    /// The derivative only (for inner integrator stages, where nothing else is kept).
+    /// The derivative only, for inner integrator stages, where nothing else is kept: the
+    /// evaluation is built in `scratch`.
     #[inline]
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "internal: one inner stage's inputs"
+    )]
     fn derivative(
         &self,
         t: f64,
@@ -924,18 +1012,10 @@ impl Simulation {
         hint: Hint<'_>,
         held: Option<&Held>,
         side: Side,
+        scratch: &mut StepEval,
     ) -> Result<State, StopReason> {
-        // Only the derivative is kept: the stage's parts are never gathered into a Stage.
-        self.stage_impl(
-            t,
-            y,
-            hint,
-            Drive::of(held),
-            true,
-            true,
-            side,
-            |_, _, _, _, _, _, _, deriv, _| deriv,
-        )
+        self.stage_core(t, y, hint, Drive::of(held), true, true, side, scratch)
+            .map(|parts| parts.deriv)
     }
 
     /// One classical RK4 step of size `h` from `(t, y)` with `k1` known; `end_side` is the
@@ -951,14 +1031,30 @@ impl Simulation {
         q0: Hint<'_>,
         held: Option<&Held>,
         end_side: Side,
+        scratch: &mut StepEval,
     ) -> Result<State, StopReason> {
-        let k2 = self.derivative(t + 0.5 * h, &(y + k1 * (0.5 * h)), q0, held, Side::Right)?;
-        let k3 = self.derivative(t + 0.5 * h, &(y + k2 * (0.5 * h)), q0, held, Side::Right)?;
-        let k4 = self.derivative(t + h, &(y + k3 * h), q0, held, end_side)?;
+        let k2 = self.derivative(
+            t + 0.5 * h,
+            &(y + k1 * (0.5 * h)),
+            q0,
+            held,
+            Side::Right,
+            scratch,
+        )?;
+        let k3 = self.derivative(
+            t + 0.5 * h,
+            &(y + k2 * (0.5 * h)),
+            q0,
+            held,
+            Side::Right,
+            scratch,
+        )?;
+        let k4 = self.derivative(t + h, &(y + k3 * h), q0, held, end_side, scratch)?;
         Ok(y + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0))
     }
 
-    #[inline(always)]
+    /// A stage, as a new value (the first of a run, and the rare ones off the step pattern).
+    #[inline]
     fn stage(
         &self,
         t: f64,
@@ -966,7 +1062,11 @@ impl Simulation {
         hint: Hint<'_>,
         drive: Drive<'_>,
     ) -> Result<Stage, StopReason> {
-        self.stage_with(t, y, hint, drive, false, false, Side::Right)
+        // Any value of the type will do as the space to build in: the hint's own evaluation
+        // is at hand only as kinematics, so start from an empty stage of it.
+        let mut out = Stage::empty(hint.plant);
+        self.stage_into(t, y, hint, drive, false, Side::Right, &mut out)?;
+        Ok(out)
     }
 
     /// The model the plant's configuration comes from: the plant's own if its geometry
@@ -1067,51 +1167,47 @@ impl Simulation {
         Ok((out, est.map(|e| Box::new(e.vel.kin.clone()))))
     }
 
-    /// A stage; `inner` marks an integrator's inner stage (discarded after its derivative),
-    /// `incremental_trig` lets its FK rotate the hint's cosines and sines instead of calling
-    /// `sin_cos` (if [`RunSettings::branch`] allows it).
+    /// A stage built in `out`; `incremental_trig` lets its FK rotate the hint's cosines and
+    /// sines instead of calling `sin_cos` (if [`RunSettings::branch`] allows it).
+    #[allow(clippy::too_many_arguments, reason = "internal: one stage's inputs")]
     #[inline(always)]
-    fn stage_with(
+    fn stage_into(
         &self,
         t: f64,
         y: &State,
         hint: Hint<'_>,
         drive: Drive<'_>,
-        inner: bool,
         incremental_trig: bool,
         side: Side,
-    ) -> Result<Stage, StopReason> {
-        self.stage_impl(
+        out: &mut Stage,
+    ) -> Result<(), StopReason> {
+        let parts = self.stage_core(
             t,
             y,
             hint,
             drive,
-            inner,
+            false,
             incremental_trig,
             side,
-            |eval, ctrl, cmd, fresh, tau, saturated, est_kin, deriv, plant_reduced| Stage {
-                kinetic_energy_j: plant_reduced.kinetic_energy(&Vector3::new(y[3], y[4], y[5])),
-                eval,
-                ctrl,
-                cmd,
-                fresh,
-                tau,
-                saturated,
-                est_kin,
-                deriv,
-            },
-        )
+            &mut out.eval,
+        )?;
+        out.ctrl = parts.ctrl;
+        out.cmd = parts.cmd;
+        out.fresh = parts.fresh;
+        out.tau = parts.tau;
+        out.saturated = parts.saturated;
+        out.est_kin = parts.est_kin;
+        out.deriv = parts.deriv;
+        out.kinetic_energy_j = parts.kinetic_energy_j;
+        Ok(())
     }
 
-    /// The body of [`Simulation::stage_with`], handing its parts to `finish` (an inner stage
-    /// keeps only the derivative, and so never moves the ~1 kB evaluation into a `Stage`).
-    #[allow(
-        clippy::too_many_arguments,
-        clippy::type_complexity,
-        reason = "internal: one stage's inputs and the parts it hands on"
-    )]
+    /// The body of a stage: the plant's evaluation, built in `eval`, and the rest of the
+    /// stage's parts; `inner` marks an integrator's inner stage (discarded after its
+    /// derivative: it needs no hint for a next FK, nor its kinetic energy).
+    #[allow(clippy::too_many_arguments, reason = "internal: one stage's inputs")]
     #[inline(always)]
-    fn stage_impl<R>(
+    fn stage_core(
         &self,
         t: f64,
         y: &State,
@@ -1120,18 +1216,8 @@ impl Simulation {
         inner: bool,
         incremental_trig: bool,
         side: Side,
-        finish: impl FnOnce(
-            StepEval,
-            ControlOutput,
-            ControlOutput,
-            bool,
-            Vector3<f64>,
-            [bool; 3],
-            Option<Box<Kinematics>>,
-            State,
-            &rrr3_dynamics::Reduced,
-        ) -> R,
-    ) -> Result<R, StopReason> {
+        eval: &mut StepEval,
+    ) -> Result<StageParts, StopReason> {
         if !y.iter().all(|v| v.is_finite()) {
             return Err(StopReason::NonFiniteState { t_s: t });
         }
@@ -1140,15 +1226,17 @@ impl Simulation {
         let mut branch = self.settings.branch;
         branch.incremental_trig &= incremental_trig;
         let truth = self.truth_model();
-        let eval = truth
-            .evaluate_from(
+        truth
+            .evaluate_from_into(
                 hint.plant,
                 &theta,
                 &theta_dot,
                 self.settings.potential,
                 &branch,
+                eval,
             )
             .map_err(|e| stop_from_dynamics(&e, t, hint.plant.config(), truth))?;
+        let eval = &*eval;
         if eval.vel.kin.s().abs() < self.settings.s_stop {
             return Err(StopReason::Singularity {
                 t_s: t,
@@ -1157,7 +1245,6 @@ impl Simulation {
             });
         }
         let (ctrl, cmd, fresh, est_kin) = match drive {
-            // An inner stage is discarded: it needs no hint for a next FK.
             Drive::Hold(h) => (
                 h.out,
                 h.cmd,
@@ -1166,7 +1253,7 @@ impl Simulation {
             ),
             Drive::Control | Drive::Delayed(_) => {
                 let (out, k) =
-                    self.control(t, &theta, &theta_dot, &eval, hint.est, &branch, side)?;
+                    self.control(t, &theta, &theta_dot, eval, hint.est, &branch, side)?;
                 let applied = match drive {
                     Drive::Delayed(d) => *d,
                     _ => out,
@@ -1175,11 +1262,13 @@ impl Simulation {
             }
         };
         let (tau, saturated) = self.robustness.actuators.saturate(&ctrl.tau);
+        let own_reduced;
         let plant_reduced = match &self.plant {
             Some(p) if std::ptr::eq(truth, &self.model) => {
-                p.reduced(&eval.vel.kin, &eval.vel.rates)
+                own_reduced = p.reduced(&eval.vel.kin, &eval.vel.rates);
+                &own_reduced
             }
-            _ => eval.reduced,
+            _ => &eval.reduced,
         };
         let acc = plant_reduced
             .forward(&tau)
@@ -1197,8 +1286,12 @@ impl Simulation {
         if !deriv.iter().all(|v| v.is_finite()) {
             return Err(StopReason::NonFiniteState { t_s: t });
         }
-        Ok(finish(
-            eval,
+        let kinetic_energy_j = if inner {
+            0.0
+        } else {
+            plant_reduced.kinetic_energy(&theta_dot)
+        };
+        Ok(StageParts {
             ctrl,
             cmd,
             fresh,
@@ -1206,8 +1299,8 @@ impl Simulation {
             saturated,
             est_kin,
             deriv,
-            &plant_reduced,
-        ))
+            kinetic_energy_j,
+        })
     }
 
     fn record(&self, t: f64, y: &State, st: &Stage) -> Record {
@@ -1432,6 +1525,9 @@ impl Simulation {
         let mut held: Option<Held> = period.map(|_| cur.held());
         let mut line = self.delay_line(&cur);
         let mut next_sample = period.unwrap_or(f64::INFINITY);
+        // Two stages, alternated: each step builds its end in the other one.
+        let mut spare = cur.clone();
+        let (mut cur, mut next) = (&mut cur, &mut spare);
         for k in 0..n_steps {
             let t = k as f64 * dt;
             let t1 = (k + 1) as f64 * dt;
@@ -1450,7 +1546,7 @@ impl Simulation {
                 (None, true) => Drive::Control,
             };
             let fresh_trig = (k + 1) % FRESH_TRIG_EVERY == 0;
-            let (y1, s_new, evals) = match self.rk4_advance(t, t1, &y, &cur, h, drive, fresh_trig) {
+            let (y1, evals) = match self.rk4_advance(t, t1, &y, cur, h, drive, fresh_trig, next) {
                 Ok(v) => v,
                 Err(stop) => {
                     // A failed step counts its four stages.
@@ -1464,19 +1560,19 @@ impl Simulation {
                 && sample_now
             {
                 if let Some(l) = &mut line
-                    && s_new.fresh
+                    && next.fresh
                 {
-                    l.advance(s_new.cmd);
+                    l.advance(next.cmd);
                 }
-                held = Some(s_new.held());
+                held = Some(next.held());
                 while next_sample <= t1 + 1e-9 * dt {
                     next_sample += p;
                 }
             }
-            cur = s_new;
+            std::mem::swap(&mut cur, &mut next);
             counts.0 += 1;
             let on_grid = (k + 1) % stride == 0 || k + 1 == n_steps;
-            rec.step(self.record(t1, &y, &cur), on_grid)?;
+            rec.step(self.record(t1, &y, cur), on_grid)?;
         }
         Ok(StopReason::Completed)
     }
@@ -1545,6 +1641,9 @@ impl Simulation {
         let mut line = self.delay_line(&cur);
         let mut next_sample = period.unwrap_or(f64::INFINITY);
         let mut next_out = out_dt;
+        // Two stages, alternated: each step builds its new point in the other one.
+        let mut spare = cur.clone();
+        let (mut cur, mut next) = (&mut cur, &mut spare);
         let mut t = 0.0;
         let mut h = (1e-4f64).min(max_step);
         let h_min = 1e-12;
@@ -1576,7 +1675,6 @@ impl Simulation {
                 None => Drive::Control,
             };
             let mut k: [State; 7] = [cur.deriv; 7];
-            let mut last_stage: Option<Stage> = None;
             let mut failed: Option<StopReason> = None;
             for i in 1..7 {
                 let mut yi = y;
@@ -1584,50 +1682,43 @@ impl Simulation {
                     yi += k[j] * (hs * A[i][j]);
                 }
                 let ti = t + C[i] * hs;
-                // The last stage is at the new point: the controller samples there if due.
-                let at_sample = i == 6 && (t + hs) >= next_sample - 1e-12;
-                // A step that ends on a breakpoint sees the reference from before it.
-                let side = if i == 6 && (t + hs) >= next_break - 1e-12 {
-                    Side::Left
+                // Inner stages rotate the step start's trig and keep their derivative only.
+                // The last stage is the new point: its trig is fresh, it is built in `next`,
+                // and the controller samples there if due.
+                let done = if i < 6 {
+                    self.derivative(ti, &yi, q0, hold, Side::Right, &mut next.eval)
+                        .map(|d| k[i] = d)
                 } else {
-                    Side::Right
-                };
-                match self.stage_with(
-                    ti,
-                    &yi,
-                    q0,
-                    if at_sample {
+                    let at_sample = (t + hs) >= next_sample - 1e-12;
+                    // A step that ends on a breakpoint sees the reference from before it.
+                    let side = if (t + hs) >= next_break - 1e-12 {
+                        Side::Left
+                    } else {
+                        Side::Right
+                    };
+                    let drive = if at_sample {
                         at_sample_drive
                     } else {
                         Drive::of(hold)
-                    },
-                    false,
-                    // Inner stages rotate the step start's trig; the new point's is fresh.
-                    i < 6,
-                    side,
-                ) {
-                    Ok(s) => {
-                        k[i] = s.deriv;
-                        if i == 6 {
-                            last_stage = Some(s);
-                        }
-                    }
-                    Err(stop) => {
-                        failed = Some(stop);
-                        break;
-                    }
+                    };
+                    self.stage_into(ti, &yi, q0, drive, false, side, next)
+                        .map(|()| k[i] = next.deriv)
+                };
+                if let Err(stop) = done {
+                    failed = Some(stop);
+                    break;
                 }
             }
             counts.2 += 6;
-            let (Some(s_new), None) = (last_stage, failed.clone()) else {
+            if let Some(stop) = failed {
                 // A failed stage: retry smaller; give up below h_min.
                 h = hs * 0.25;
                 counts.1 += 1;
                 if h < h_min {
-                    return Ok(failed.unwrap_or(StopReason::StepSizeTooSmall { t_s: t, h_s: h }));
+                    return Ok(stop);
                 }
                 continue;
-            };
+            }
             let mut y_new = y;
             for j in 0..6 {
                 y_new += k[j] * (hs * A[6][j]);
@@ -1650,7 +1741,7 @@ impl Simulation {
             if err <= 1.0 {
                 t += hs;
                 y = y_new;
-                cur = s_new;
+                std::mem::swap(&mut cur, &mut next);
                 counts.0 += 1;
                 if let Some(p) = period
                     && t >= next_sample - 1e-12
@@ -1669,13 +1760,13 @@ impl Simulation {
                     // No first-same-as-last across a breakpoint: the next step starts from the
                     // reference's value after it.
                     match self.stage(t, &y, cur.hint(), Drive::of(held.as_ref())) {
-                        Ok(s) => cur = s,
+                        Ok(s) => *cur = s,
                         Err(stop) => return Ok(stop),
                     }
                     counts.2 += 1;
                 }
                 let on_grid = t >= next_out - 1e-12 || t >= t_end - 1e-12;
-                rec.step(self.record(t, &y, &cur), on_grid)?;
+                rec.step(self.record(t, &y, cur), on_grid)?;
                 if on_grid {
                     while next_out <= t + 1e-12 {
                         next_out += out_dt;

@@ -41,6 +41,36 @@ pub struct Rates {
     pub jdot_q_theta_theta_dot: SVector<f64, 7>,
 }
 
+/// S, the factored Jηφ and `Jφθ = −Jηφ⁻¹·Jηθ` at a configuration with cosines and sines
+/// `trig`, or `Singular` when `|S| <` the threshold or Jηφ fails to factor.
+#[inline(always)]
+fn factor(
+    m: &Manipulator,
+    trig: &Trig,
+    s_threshold: f64,
+) -> Result<(f64, PassiveSolver, Matrix4x3<f64>), VelocityError> {
+    let s = singularity_s(trig);
+    let singular = VelocityError::Singular {
+        s_value: s,
+        threshold: s_threshold,
+    };
+    if !(s.abs() >= s_threshold) {
+        return Err(singular);
+    }
+    let j_eta_theta = j_eta_theta(m, trig);
+    let Some(solver) = PassiveSolver::new(m, trig, s_threshold) else {
+        return Err(singular);
+    };
+    let j_phi_theta = -solver.solve3(&j_eta_theta);
+    Ok((s, solver, j_phi_theta))
+}
+
+/// The lengths [`Kinematics`] keeps to rebuild Jηθ and Jηφ on demand.
+#[inline(always)]
+fn lengths_of(m: &Manipulator) -> [f64; 7] {
+    [m.l(0), m.l(1), m.l(2), m.r(0), m.r(1), m.r(2), m.a()]
+}
+
 impl Kinematics {
     /// Factors Jηφ at `q` with the default threshold [`S_THRESHOLD`].
     ///
@@ -76,27 +106,39 @@ impl Kinematics {
         trig: Trig,
         s_threshold: f64,
     ) -> Result<Self, VelocityError> {
-        let s = singularity_s(&trig);
-        let singular = VelocityError::Singular {
-            s_value: s,
-            threshold: s_threshold,
-        };
-        if !(s.abs() >= s_threshold) {
-            return Err(singular);
-        }
-        let j_eta_theta = j_eta_theta(m, &trig);
-        let Some(solver) = PassiveSolver::new(m, &trig, s_threshold) else {
-            return Err(singular);
-        };
-        let x = solver.solve3(&j_eta_theta);
+        let (s, solver, j_phi_theta) = factor(m, &trig, s_threshold)?;
         Ok(Self {
             config: *q,
             trig,
-            j_phi_theta: -x,
+            j_phi_theta,
             s,
             solver,
-            lengths: [m.l(0), m.l(1), m.l(2), m.r(0), m.r(1), m.r(2), m.a()],
+            lengths: lengths_of(m),
         })
+    }
+
+    /// As [`Kinematics::with_trig`], re-factoring this value in place at `q` (the hot path
+    /// builds its evaluations where they live instead of moving ~0.5 kB per call). On error
+    /// `self` is unchanged.
+    ///
+    /// # Errors
+    /// [`VelocityError::Singular`].
+    #[inline(always)]
+    pub fn set_with_trig(
+        &mut self,
+        m: &Manipulator,
+        q: &Configuration,
+        trig: &Trig,
+        s_threshold: f64,
+    ) -> Result<(), VelocityError> {
+        let (s, solver, j_phi_theta) = factor(m, trig, s_threshold)?;
+        self.config = *q;
+        self.trig = *trig;
+        self.j_phi_theta = j_phi_theta;
+        self.s = s;
+        self.solver = solver;
+        self.lengths = lengths_of(m);
+        Ok(())
     }
 
     /// The configuration.
