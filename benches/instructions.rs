@@ -37,6 +37,7 @@ fn run(case: &str, n: usize) -> Result<(), String> {
         "step/step_fk_dynamics_from" => go!(common::Step::new(), step_fk_dynamics_from),
         "sim/closed_loop_step_rk4" => go!(common::ClosedLoop::new(), closed_loop_step_rk4),
         "sim/paper_scenario" => go!(common::ClosedLoop::new(), paper_scenario),
+        "sim/sweep_100" => go!(common::Sweep::new(), sweep_100),
         _ => return Err(format!("unknown case {case:?}")),
     }
     Ok(())

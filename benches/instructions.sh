@@ -41,6 +41,14 @@ for spec in \
   [[ "$1" == "$filter"* ]] && case_count "$1" "$2"
 done
 
+# The sweep runs on worker threads, which never enter `measured`: count the whole process
+# (all threads) for 2 sweeps and for 1, and take the difference.
+if [[ "sim/sweep_100" == "$filter"* ]]; then
+  one=$(collected "$bin" --case sim/sweep_100 1)
+  two=$(collected "$bin" --case sim/sweep_100 2)
+  echo "sim/sweep_100 $(( two - one ))"
+fi
+
 if [[ "cli/run_per_step" == "$filter"* ]]; then
   cargo build --release -p rrr3-cli --quiet
   out=$(mktemp -d)

@@ -2,7 +2,7 @@
 //!
 //! Group `sim`:
 //! - `closed_loop_step_rk4`: one RK4 step of the paper's closed loop, the runner's own
-//!   [`Simulation::step`]: four evaluations, each [`Model::evaluate_from`]
+//!   [`Simulation::step`]: four evaluations, each [`Model::evaluate_from_into`]
 //!   (branch-following FK predicted from the step's start, the velocity set, the reduced
 //!   model), the singularity check, the task-priority law ([`Controller::compute`]) and
 //!   [`Reduced::forward`]; the fourth evaluation is at the step's end (the next step's first
@@ -17,18 +17,15 @@
 //!
 //! [`run_grid`]: rrr3::sim::run_grid
 //! [`Simulation::step`]: rrr3::sim::Simulation::step
-//! [`Model::evaluate_from`]: rrr3::dynamics::Model::evaluate_from
+//! [`Model::evaluate_from_into`]: rrr3::dynamics::Model::evaluate_from_into
 //! [`Controller::compute`]: rrr3::control::Controller::compute
 //! [`Reduced::forward`]: rrr3::dynamics::Reduced::forward
 
 mod common;
 
-use std::hint::black_box;
-use std::path::Path;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use rrr3::sim::{Grid, GridAxis, Scenario, Shard, run_grid};
 
 fn sim_benches(c: &mut Criterion) {
     let mut cl = common::ClosedLoop::new();
@@ -40,27 +37,8 @@ fn sim_benches(c: &mut Criterion) {
     g.sample_size(10).measurement_time(Duration::from_secs(10));
     g.bench_function("paper_scenario", |b| b.iter(|| cl.paper_scenario()));
     // 100 runs of ≤ 2 500 steps each: ~0.3–0.5 s per iteration on 2 cores.
-    let k: Vec<f64> = (0..100).map(|i| 10.0 * i as f64).collect();
-    let grid = Grid::new(vec![
-        GridAxis::floats("controller.k_nm", &k),
-        GridAxis::floats("integrator.dt_s", &[1e-3]),
-    ])
-    .expect("a valid grid");
-    let base = Scenario::paper();
-    let rows = run_grid(&base, Path::new("."), &grid, Shard::ALL, 0).expect("runs");
-    assert_eq!(rows.len(), 100);
-    g.bench_function("sweep_100", |b| {
-        b.iter(|| {
-            run_grid(
-                black_box(&base),
-                Path::new("."),
-                black_box(&grid),
-                Shard::ALL,
-                0,
-            )
-            .expect("runs")
-        })
-    });
+    let sweep = common::Sweep::new();
+    g.bench_function("sweep_100", |b| b.iter(|| sweep.sweep_100()));
     g.finish();
 }
 

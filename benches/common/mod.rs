@@ -15,7 +15,10 @@ use rrr3::geometry::{
     BranchOptions, Configuration, Manipulator, PotentialScale, follow_branch,
     forward_kinematics_all,
 };
-use rrr3::sim::{Integrator, RunResult, Scenario, Simulation, Stage, State, StopReason};
+use rrr3::sim::{
+    Grid, GridAxis, Integrator, RunResult, Scenario, Shard, Simulation, Stage, State, StopReason,
+    run_grid,
+};
 use rrr3::velocity::{Kinematics, PointChain, VelocitySet};
 
 /// Active rates of the velocity and dynamics cases, rad/s.
@@ -274,5 +277,43 @@ impl ClosedLoop {
         let r = black_box(&self.sim).run();
         assert_eq!(r.stop, StopReason::Completed);
         r
+    }
+}
+
+/// `sim/sweep_100`: issue 13's sweep target, `run_grid` of the paper's scenario over
+/// `controller.k_nm` = 0, 10, …, 990 at `integrator.dt_s` = 1e-3 s, on all cores, no files.
+pub struct Sweep {
+    pub base: Scenario,
+    pub grid: Grid,
+}
+
+impl Sweep {
+    pub fn new() -> Self {
+        let k: Vec<f64> = (0..100).map(|i| 10.0 * i as f64).collect();
+        let grid = Grid::new(vec![
+            GridAxis::floats("controller.k_nm", &k),
+            GridAxis::floats("integrator.dt_s", &[1e-3]),
+        ])
+        .expect("a valid grid");
+        Self {
+            base: Scenario::paper(),
+            grid,
+        }
+    }
+
+    /// Sets the keys through the scenario parser, builds the 100 simulations and runs them,
+    /// threads taking the next run as they finish one.
+    #[inline]
+    pub fn sweep_100(&self) -> usize {
+        let rows = run_grid(
+            black_box(&self.base),
+            Path::new("."),
+            black_box(&self.grid),
+            Shard::ALL,
+            0,
+        )
+        .expect("runs");
+        assert_eq!(rows.len(), 100);
+        rows.len()
     }
 }
