@@ -14,7 +14,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use nalgebra::{Matrix2x3, Matrix3, RowVector3, SVector, Vector2, Vector3};
-use rrr3_control::{ControlError, ControlInput, ControlOutput, Controller, Reference, Side};
+use rrr3_control::{
+    ControlError, ControlInput, ControlOutput, Controller, RefPoint, Reference, Side,
+};
 use rrr3_dynamics::{DynamicsError, Model, Reduced, StepEval};
 use rrr3_geometry::{
     BranchJumpKind, BranchOptions, Configuration, FkInfo, GeometryError, Leg, OrientationIk, Pose,
@@ -690,6 +692,15 @@ impl<'a> Drive<'a> {
     }
 }
 
+/// Where a stage's controller takes the reference from.
+#[derive(Clone, Copy)]
+enum Target<'a> {
+    /// The reference at the stage's time, from this side of a jump of r̈1d.
+    At(Side),
+    /// Already known (RK4's k2 and k3 share their time exactly).
+    Known(&'a RefPoint),
+}
+
 fn stop_from_dynamics(
     e: &DynamicsError,
     t_s: f64,
@@ -1011,10 +1022,10 @@ impl Simulation {
         y: &State,
         hint: Hint<'_>,
         held: Option<&Held>,
-        side: Side,
+        target: Target<'_>,
         scratch: &mut StepEval,
     ) -> Result<State, StopReason> {
-        self.stage_core(t, y, hint, Drive::of(held), true, true, side, scratch)
+        self.stage_core(t, y, hint, Drive::of(held), true, true, target, scratch)
             .map(|parts| parts.deriv)
     }
 
@@ -1033,23 +1044,25 @@ impl Simulation {
         end_side: Side,
         scratch: &mut StepEval,
     ) -> Result<State, StopReason> {
-        let k2 = self.derivative(
-            t + 0.5 * h,
-            &(y + k1 * (0.5 * h)),
+        // k2 and k3 share their time exactly, so under continuous control they share the
+        // reference too (a held output needs none).
+        let t_mid = t + 0.5 * h;
+        let mid_ref = held
+            .is_none()
+            .then(|| self.reference.at_side(t_mid, Side::Right));
+        let mid = mid_ref
+            .as_ref()
+            .map_or(Target::At(Side::Right), Target::Known);
+        let k2 = self.derivative(t_mid, &(y + k1 * (0.5 * h)), q0, held, mid, scratch)?;
+        let k3 = self.derivative(t_mid, &(y + k2 * (0.5 * h)), q0, held, mid, scratch)?;
+        let k4 = self.derivative(
+            t + h,
+            &(y + k3 * h),
             q0,
             held,
-            Side::Right,
+            Target::At(end_side),
             scratch,
         )?;
-        let k3 = self.derivative(
-            t + 0.5 * h,
-            &(y + k2 * (0.5 * h)),
-            q0,
-            held,
-            Side::Right,
-            scratch,
-        )?;
-        let k4 = self.derivative(t + h, &(y + k3 * h), q0, held, end_side, scratch)?;
         Ok(y + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0))
     }
 
@@ -1116,7 +1129,7 @@ impl Simulation {
         eval: &StepEval,
         est_hint: Option<&Kinematics>,
         branch: &BranchOptions,
-        side: Side,
+        target: Target<'_>,
     ) -> Result<(ControlOutput, Option<Box<Kinematics>>), StopReason> {
         let est_eval;
         let mut theta_dot_m = *theta_dot;
@@ -1156,7 +1169,10 @@ impl Simulation {
             model: &self.model,
             eval: est.unwrap_or(eval),
             theta_dot: &theta_dot_m,
-            reference: self.reference.at_side(t, side),
+            reference: match target {
+                Target::At(side) => self.reference.at_side(t, side),
+                Target::Known(r) => *r,
+            },
             t_s: t,
         };
         let out = self.controller.compute(&input).map_err(|e| match e {
@@ -1188,7 +1204,7 @@ impl Simulation {
             drive,
             false,
             incremental_trig,
-            side,
+            Target::At(side),
             &mut out.eval,
         )?;
         out.ctrl = parts.ctrl;
@@ -1215,7 +1231,7 @@ impl Simulation {
         drive: Drive<'_>,
         inner: bool,
         incremental_trig: bool,
-        side: Side,
+        target: Target<'_>,
         eval: &mut StepEval,
     ) -> Result<StageParts, StopReason> {
         if !y.iter().all(|v| v.is_finite()) {
@@ -1253,7 +1269,7 @@ impl Simulation {
             ),
             Drive::Control | Drive::Delayed(_) => {
                 let (out, k) =
-                    self.control(t, &theta, &theta_dot, eval, hint.est, &branch, side)?;
+                    self.control(t, &theta, &theta_dot, eval, hint.est, &branch, target)?;
                 let applied = match drive {
                     Drive::Delayed(d) => *d,
                     _ => out,
@@ -1686,7 +1702,7 @@ impl Simulation {
                 // The last stage is the new point: its trig is fresh, it is built in `next`,
                 // and the controller samples there if due.
                 let done = if i < 6 {
-                    self.derivative(ti, &yi, q0, hold, Side::Right, &mut next.eval)
+                    self.derivative(ti, &yi, q0, hold, Target::At(Side::Right), &mut next.eval)
                         .map(|d| k[i] = d)
                 } else {
                     let at_sample = (t + hs) >= next_sample - 1e-12;
