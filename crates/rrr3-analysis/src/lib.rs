@@ -10,6 +10,12 @@
 //!   ([`path_alpha_map`]).
 //! - Level curves ([`contour`]): marching squares on a [`Grid`], chained into polylines
 //!   ([`contours`]).
+//! - The figures' finished data ([`maps`]): a [`SnapshotMap`] (`S(x, y)` with its `S = 0`
+//!   curves: [`snapshot_map`], [`snapshot_maps`], [`mode_maps`]), the path map in the units a
+//!   figure draws ([`PathMapDegrees`] from [`path_map_degrees`]), the path as a polyline
+//!   ([`path_polyline`]), distances along it ([`path_distances_at`]), `S` along it at a fixed
+//!   orientation ([`fixed_orientation_s`]), and all of a run's ([`RunMaps`] from
+//!   [`run_maps`] of a [`RunMapSpec`]). A figure crate draws them as they are.
 //! - The orientation corridor ([`corridor`](mod@corridor), `docs/model.md` §7): [`corridor()`]
 //!   and [`corridor_grid`] with [`CorridorOptions`], and [`plan_from_profile`], the smooth
 //!   orientation plan that the `Planned` controller of `rrr3-control` follows.
@@ -20,6 +26,7 @@ pub mod atlas;
 pub mod contour;
 pub mod corridor;
 mod error;
+pub mod maps;
 pub mod path;
 
 pub use atlas::{Grid, MAX_RESOLUTION, Region, SField, atlas_grid, s_by_ik};
@@ -29,6 +36,10 @@ pub use corridor::{
     plan_from_profile,
 };
 pub use error::AnalysisError;
+pub use maps::{
+    PathMapDegrees, PathMapSpec, RunMapSpec, RunMaps, SnapshotMap, fixed_orientation_s, mode_maps,
+    path_distances_at, path_map_degrees, path_polyline, run_maps, snapshot_map, snapshot_maps,
+};
 pub use path::{
     PathAlphaMap, PathPoint, path_alpha_map, path_distance_at, path_points, path_points_uniform,
 };
