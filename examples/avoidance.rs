@@ -14,12 +14,43 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rrr3::analysis::corridor::{Corridor, CorridorOptions, corridor};
+use rrr3::analysis::{CorridorGrid, path_distances_at, path_map_degrees};
+use rrr3::control::Reference;
 use rrr3::geometry::WorkingMode;
 use rrr3::plot::{
-    CellOutcome, ColumnGroup, Formats, RunContext, RunData, SuccessMatrix, write_corridor_figure,
-    write_success_matrix,
+    CellOutcome, ColumnGroup, Formats, PathTrace, RunContext, RunData, SuccessMatrix,
+    corridor_map_spec, write_corridor_figure, write_success_matrix,
 };
 use rrr3::sim::{ControllerKind, Scenario, Summary};
+
+/// The corridor figure `fig_dir/<name>.png`: the analysis layer computes the map and the
+/// run's distances along the path, the plot layer draws them.
+fn corridor_figure(
+    fig_dir: &Path,
+    name: &str,
+    ctx: &RunContext<'_>,
+    reference: &Reference,
+    corridor: &CorridorGrid,
+    run: &RunData,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let spec = corridor_map_spec(corridor, Some(run));
+    let map = path_map_degrees(ctx.manipulator, ctx.mode, reference, &spec)?;
+    let distance_m = path_distances_at(reference, run.records.iter().map(|r| r.t_s));
+    let trace = PathTrace {
+        run,
+        distance_m: &distance_m,
+    };
+    write_corridor_figure(
+        fig_dir,
+        name,
+        ctx,
+        corridor,
+        &map,
+        Some(trace),
+        Formats::PNG,
+    )?;
+    Ok(())
+}
 
 /// The gains of the study, N·m.
 const KS: [f64; 13] = [
@@ -580,17 +611,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 run_label: "along the planned corridor",
                 manipulator: &m,
                 mode: sc.working_mode()?,
-                reference: &reference,
                 alpha0_rad: sc.start.alpha_rad,
                 duration_s: sc.run.duration_s,
             };
-            write_corridor_figure(
+            corridor_figure(
                 &fig_dir,
                 &name,
                 &ctx,
+                &reference,
                 &corridors[c].coarse,
-                Some(&run),
-                Formats::PNG,
+                &run,
             )?;
             shown.push(format!(
                 "![Corridor of {}](figures/{name}.png)\n\n*{}: the fixed-orientation run ends with {}; the corridor's margin is m* = {:.3}; the planned run (red) {}.*\n",
@@ -621,18 +651,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             run_label: "with the orientation servo",
             manipulator: &m,
             mode: sc.working_mode()?,
-            reference: &reference,
             alpha0_rad: 0.0,
             duration_s: sc.run.duration_s,
         };
-        write_corridor_figure(
-            &fig_dir,
-            "corridor_paper",
-            &ctx,
-            &g,
-            Some(&run),
-            Formats::PNG,
-        )?;
+        corridor_figure(&fig_dir, "corridor_paper", &ctx, &reference, &g, &run)?;
     }
 
     let doc = std::fs::read_to_string(&doc_path).unwrap_or_default();

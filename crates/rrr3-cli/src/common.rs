@@ -138,13 +138,7 @@ impl ScenarioParts {
         })
     }
     pub(crate) fn context<'a>(&'a self, sc: &'a Scenario) -> RunContext<'a> {
-        run_context(
-            sc,
-            &self.label,
-            &self.manipulator,
-            self.mode,
-            &self.reference,
-        )
+        run_context(sc, &self.label, &self.manipulator, self.mode)
     }
 }
 
@@ -155,7 +149,6 @@ pub(crate) fn run_context<'a>(
     controller: &'a str,
     manipulator: &'a Manipulator,
     mode: WorkingMode,
-    reference: &'a Reference,
 ) -> RunContext<'a> {
     RunContext {
         scenario_name: &sc.name,
@@ -163,7 +156,6 @@ pub(crate) fn run_context<'a>(
         run_label: run_label(sc),
         manipulator,
         mode,
-        reference,
         alpha0_rad: sc.start.alpha_rad,
         duration_s: sc.run.duration_s,
     }

@@ -11,8 +11,8 @@ use crate::PlotError;
 use crate::colour;
 use crate::data::RunData;
 use crate::figures::RunContext;
-use crate::render::{DrawResult, Painter, font, line, render_rgb};
-use rrr3_analysis::{Grid, Region, atlas_grid, contours, path_points};
+use crate::render::{Chart2, DrawResult, Painter, font, line, render_rgb};
+use rrr3_analysis::{AnalysisError, Region, SnapshotMap};
 
 /// Options of [`write_animation`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -88,8 +88,7 @@ struct Frame<'a> {
     at: Option<usize>,
     view: Region,
     size: u32,
-    grid: Grid,
-    zero: Vec<Vec<(f64, f64)>>,
+    background: SnapshotMap,
     desired: &'a [(f64, f64)],
     last: bool,
 }
@@ -99,21 +98,13 @@ const PASSIVE: RGBColor = RGBColor(255, 102, 0);
 const PLATFORM: RGBColor = RGBColor(153, 204, 153);
 const SHADE: RGBColor = RGBColor(224, 224, 224);
 
-impl Painter for Frame<'_> {
-    fn name(&self) -> String {
-        "animation".into()
-    }
-    fn size(&self) -> (u32, u32) {
-        (self.size, self.size)
-    }
-    fn series(&self) -> Vec<String> {
-        vec![]
-    }
-    fn paint<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<(), DB> {
-        root.fill(&WHITE)?;
-        let m = self.ctx.manipulator;
-        let fs = (self.size / 30).max(10);
-        let (head, rest) = root.split_vertically(fs * 2 + 14);
+impl Frame<'_> {
+    /// The scenario and mode, the instant's t, α and S, and the key, in `head`.
+    fn draw_header<DB: DrawingBackend>(
+        &self,
+        head: &DrawingArea<DB, Shift>,
+        fs: u32,
+    ) -> DrawResult<(), DB> {
         let failed = self.run.status.failed() && self.last;
         let title = format!(
             "{} · mode {}{}",
@@ -158,21 +149,15 @@ impl Painter for Frame<'_> {
             (hw - 6, fs as i32 + 8),
             font(fs - 2).pos(key),
         ))?;
-        let v = self.view;
-        let mut chart = ChartBuilder::on(&rest)
-            .margin(6)
-            .x_label_area_size(fs + 8)
-            .y_label_area_size(fs * 3)
-            .build_cartesian_2d(v.x_min..v.x_max, v.y_min..v.y_max)?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_labels(5)
-            .y_labels(5)
-            .label_style(font(fs - 2))
-            .draw()?;
-        // Unreachable centroid positions at this α, then the S = 0 curve.
-        let g = &self.grid;
+        Ok(())
+    }
+
+    /// Unreachable centroid positions at this α (grey, row by row), then the S = 0 curves.
+    fn draw_background<'c, DB: DrawingBackend + 'c>(
+        &self,
+        chart: &mut Chart2<'c, DB>,
+    ) -> DrawResult<(), DB> {
+        let g = &self.background.grid;
         let dx = (g.region.x_max - g.region.x_min) / (g.nx - 1) as f64;
         let dy = (g.region.y_max - g.region.y_min) / (g.ny - 1) as f64;
         let mut shade = Vec::new();
@@ -198,26 +183,19 @@ impl Painter for Frame<'_> {
             }
         }
         chart.draw_series(shade)?;
-        for l in &self.zero {
+        for l in &self.background.zero {
             chart.draw_series(std::iter::once(PathElement::new(l.clone(), line(BLACK, 2))))?;
         }
-        // Base triangle and the desired path.
-        let b: Vec<(f64, f64)> = (0..4)
-            .map(|i| (m.base(i % 3)[0], m.base(i % 3)[1]))
-            .collect();
-        chart.draw_series(DashedLineSeries::new(
-            b,
-            4,
-            4,
-            line(RGBColor(102, 102, 102), 1),
-        ))?;
-        chart.draw_series(std::iter::once(PathElement::new(
-            self.desired.to_vec(),
-            line(colour::DESIRED, 1),
-        )))?;
-        let Some(i) = self.at else {
-            return Ok(());
-        };
+        Ok(())
+    }
+
+    /// The trace up to record `i`, the platform, the legs and the centroid there.
+    fn draw_mechanism<'c, DB: DrawingBackend + 'c>(
+        &self,
+        chart: &mut Chart2<'c, DB>,
+        i: usize,
+    ) -> DrawResult<(), DB> {
+        let m = self.ctx.manipulator;
         let recs = &self.run.records;
         let idx = crate::data::decimate(i + 1, 600);
         chart.draw_series(LineSeries::new(
@@ -266,6 +244,57 @@ impl Painter for Frame<'_> {
     }
 }
 
+impl Painter for Frame<'_> {
+    fn name(&self) -> String {
+        "animation".into()
+    }
+    fn size(&self) -> (u32, u32) {
+        (self.size, self.size)
+    }
+    fn series(&self) -> Vec<String> {
+        vec![]
+    }
+    fn paint<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<(), DB> {
+        root.fill(&WHITE)?;
+        let m = self.ctx.manipulator;
+        let fs = (self.size / 30).max(10);
+        let (head, rest) = root.split_vertically(fs * 2 + 14);
+        self.draw_header(&head, fs)?;
+        let v = self.view;
+        let mut chart = ChartBuilder::on(&rest)
+            .margin(6)
+            .x_label_area_size(fs + 8)
+            .y_label_area_size(fs * 3)
+            .build_cartesian_2d(v.x_min..v.x_max, v.y_min..v.y_max)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_labels(5)
+            .y_labels(5)
+            .label_style(font(fs - 2))
+            .draw()?;
+        self.draw_background(&mut chart)?;
+        // Base triangle and the desired path.
+        let b: Vec<(f64, f64)> = (0..4)
+            .map(|i| (m.base(i % 3)[0], m.base(i % 3)[1]))
+            .collect();
+        chart.draw_series(DashedLineSeries::new(
+            b,
+            4,
+            4,
+            line(RGBColor(102, 102, 102), 1),
+        ))?;
+        chart.draw_series(std::iter::once(PathElement::new(
+            self.desired.to_vec(),
+            line(colour::DESIRED, 1),
+        )))?;
+        match self.at {
+            Some(i) => self.draw_mechanism(&mut chart, i),
+            None => Ok(()),
+        }
+    }
+}
+
 /// The region the animation shows: the base, and every elbow and platform vertex of the
 /// run, grown by 6 %, square.
 fn view_of(ctx: &RunContext<'_>, run: &RunData) -> Region {
@@ -295,22 +324,34 @@ fn view_of(ctx: &RunContext<'_>, run: &RunData) -> Region {
     r.grown(0.06).with_aspect(1.0)
 }
 
-/// Writes the animation of a run as a GIF (looping, the last frame held for 1.5 s).
+/// Points of the path drawn in the animation (`rrr3_analysis::path_polyline`).
+pub const ANIMATION_PATH_SAMPLES: usize = 360;
+
+/// Where an animation's frame backgrounds come from: called once per frame, as the frame is
+/// drawn, with the frame's orientation α (radians), the view (the region the frame shows)
+/// and [`AnimationOptions::contour_resolution`]; it returns `S(x, y)` there with its `S = 0`
+/// curves, normally `rrr3_analysis::snapshot_map(m, mode, α, view, resolution)`. A callback
+/// rather than a list, so that a long animation holds one map at a time.
+pub type FrameBackground<'a> =
+    dyn FnMut(f64, Region, usize) -> Result<SnapshotMap, AnalysisError> + 'a;
+
+/// Writes the animation of a run as a GIF (looping, the last frame held for 1.5 s): the
+/// mechanism at each frame's record over `background` at its α, with `path` (the reference
+/// path, e.g. `rrr3_analysis::path_polyline` of [`ANIMATION_PATH_SAMPLES`] points).
 ///
 /// # Errors
-/// [`PlotError::OutOfRange`] for bad options; I/O, drawing and encoding errors.
+/// [`PlotError::OutOfRange`] for bad options; [`PlotError::Analysis`] from `background`;
+/// I/O, drawing and encoding errors.
 pub fn write_animation(
     path: &Path,
     ctx: &RunContext<'_>,
     run: &RunData,
+    desired: &[(f64, f64)],
     opts: &AnimationOptions,
+    background: &mut FrameBackground<'_>,
 ) -> Result<AnimationInfo, PlotError> {
     opts.validate()?;
     let view = view_of(ctx, run);
-    let desired: Vec<(f64, f64)> = path_points(ctx.reference, 360)
-        .iter()
-        .map(|p| (p.xy[0], p.xy[1]))
-        .collect();
     let n = run.records.len();
     let picks: Vec<Option<usize>> = if n == 0 {
         vec![None]
@@ -333,24 +374,15 @@ pub fn write_animation(
     let mut indexed = vec![0u8; (size * size) as usize];
     for (k, at) in picks.iter().enumerate() {
         let alpha = at.map_or(ctx.alpha0_rad, |i| run.records[i].config.alpha);
-        let grid = atlas_grid(
-            ctx.manipulator,
-            ctx.mode,
-            alpha,
-            view,
-            opts.contour_resolution,
-            opts.contour_resolution,
-        )?;
-        let zero = contours(&grid, 0.0);
+        let background = background(alpha, view, opts.contour_resolution)?;
         let frame = Frame {
             ctx: *ctx,
             run,
             at: *at,
             view,
             size,
-            grid,
-            zero,
-            desired: &desired,
+            background,
+            desired,
             last: k + 1 == picks.len(),
         };
         let rgb = render_rgb(&frame)?;

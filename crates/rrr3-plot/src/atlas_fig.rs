@@ -7,27 +7,49 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::PlotError;
-use crate::colour::{self, SBands};
+use crate::colour::{self, AbsBands, SBands};
 use crate::data::RunData;
-use crate::figures::{PathMapFigure, RunContext, draw_s_map, xy_chart, xy_plot_aspect};
+use crate::figures::{
+    PathMapFigure, RunContext, Trace, alpha_range_of, check_count, draw_s_map, xy_chart,
+    xy_plot_aspect,
+};
 use crate::render::{
     DrawResult, FigureFile, Formats, Painter, colour_bar_s, font, legend_line, line, render,
     title_block,
 };
-use rrr3_analysis::{CorridorGrid, Grid, Polyline, Region, atlas_grid, contours, path_points};
+use rrr3_analysis::{CorridorGrid, PathMapDegrees, PathMapSpec, SnapshotMap};
 use rrr3_geometry::WorkingMode;
 
-/// Options of the atlas figures.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AtlasOptions {
-    /// The orientation α of the S(x, y) maps, radians.
-    pub alpha_rad: f64,
-    /// Grid nodes per side.
-    pub resolution: usize,
-    /// The region of the S(x, y) maps; `None`: [`Region::workspace`].
-    pub region: Option<Region>,
-    /// File formats.
-    pub formats: Formats,
+/// Width/height of the map of [`write_atlas_xy`] (the 800 × 650 figure less its 54 px title
+/// and 95 px colour bar): give `rrr3_analysis::snapshot_map` a region of this shape
+/// (`Region::with_aspect`), so that the grid fills the plotting area.
+pub const ATLAS_XY_ASPECT: f64 = xy_plot_aspect((800 - 95, 650 - 54), 60);
+
+/// Width/height of each of the eight panels of [`write_atlas_modes`] (a 4 × 2 split of the
+/// 1500 × 820 figure less its title, colour bar and panel titles).
+pub const ATLAS_MODES_ASPECT: f64 = xy_plot_aspect(((1500 - 95) / 4, (820 - 54) / 2 - 24), 50);
+
+/// A run drawn on a path map ([`write_atlas_path`], [`write_corridor_figure`]): its records
+/// and the distance along the path of each (`rrr3_analysis::path_distances_at` of the
+/// records' instants).
+#[derive(Debug, Clone, Copy)]
+pub struct PathTrace<'a> {
+    /// The run.
+    pub run: &'a RunData,
+    /// `distance_m[k]`: the distance along the path of record `k`, metres.
+    pub distance_m: &'a [f64],
+}
+
+impl<'a> PathTrace<'a> {
+    /// The trace, drawn at `idx`, after checking one distance per record.
+    fn with(&self, idx: &'a [usize], what: &'static str) -> Result<Trace<'a>, PlotError> {
+        check_count(what, self.run.records.len(), self.distance_m.len())?;
+        Ok(Trace {
+            run: self.run,
+            idx,
+            distance_m: self.distance_m,
+        })
+    }
 }
 
 fn mode_tag(mode: WorkingMode) -> String {
@@ -40,19 +62,17 @@ fn angle_tag(alpha: f64) -> String {
 
 struct XyFigure<'a> {
     ctx: RunContext<'a>,
-    alpha: f64,
-    grid: Grid,
-    zero: Vec<Vec<(f64, f64)>>,
+    map: &'a SnapshotMap,
     bands: SBands,
-    desired: Vec<(f64, f64)>,
+    desired: &'a [(f64, f64)],
 }
 
 impl Painter for XyFigure<'_> {
     fn name(&self) -> String {
         format!(
             "atlas_xy_{}_{}",
-            angle_tag(self.alpha),
-            mode_tag(self.ctx.mode)
+            angle_tag(self.map.alpha_rad),
+            mode_tag(self.map.mode)
         )
     }
     fn size(&self) -> (u32, u32) {
@@ -60,10 +80,10 @@ impl Painter for XyFigure<'_> {
     }
     fn series(&self) -> Vec<String> {
         let mut v = vec![];
-        if self.grid.values.iter().any(|v| v.is_none()) {
+        if self.map.grid.values.iter().any(|v| v.is_none()) {
             v.push("unreachable in this mode".to_string());
         }
-        v.push(if self.zero.is_empty() {
+        v.push(if self.map.zero.is_empty() {
             "S = 0 (singular) (none in view)".into()
         } else {
             "S = 0 (singular)".into()
@@ -77,21 +97,21 @@ impl Painter for XyFigure<'_> {
             root,
             &format!(
                 "Singularity atlas: S(x, y) at α = {:.4} rad ({:.1}°), mode {} — {}",
-                self.alpha,
-                self.alpha.to_degrees(),
-                self.ctx.mode,
+                self.map.alpha_rad,
+                self.map.alpha_rad.to_degrees(),
+                self.map.mode,
                 self.ctx.scenario_name
             ),
             &format!(
                 "centroid positions; reachable: {:.0} % of the view; grid {}×{}",
-                100.0 * self.grid.reachable_fraction(),
-                self.grid.nx,
-                self.grid.ny
+                100.0 * self.map.grid.reachable_fraction(),
+                self.map.grid.nx,
+                self.map.grid.ny
             ),
         )?;
         let (main, bar) = area.split_horizontally(area.dim_in_pixel().0 - 95);
-        let (mut chart, _) = xy_chart(&main, self.grid.region, 60)?;
-        draw_s_map(&mut chart, &self.grid, &self.zero, &self.bands)?;
+        let (mut chart, _) = xy_chart(&main, self.map.grid.region, 60)?;
+        draw_s_map(&mut chart, &self.map.grid, &self.map.zero, &self.bands)?;
         let s = self.series();
         let ds = line(colour::DESIRED, 2);
         chart
@@ -114,55 +134,36 @@ impl Painter for XyFigure<'_> {
     }
 }
 
-/// (a) S(x, y) at one α in the scenario's working mode, with the S = 0 curves, the
-/// unreachable region and the scenario's path.
+/// (a) S(x, y) at one α in one working mode (`map`, from `rrr3_analysis::snapshot_map`
+/// over a region of shape [`ATLAS_XY_ASPECT`]), with the S = 0 curves, the unreachable
+/// region and the scenario's path (`path`, e.g. `rrr3_analysis::path_polyline` of
+/// [`PATH_SAMPLES`](crate::PATH_SAMPLES) points). Written as
+/// `dir/atlas_xy_<α>deg_<mode>.*`.
 ///
 /// # Errors
-/// As [`rrr3_analysis::atlas_grid`]; I/O, drawing and encoding errors.
+/// I/O, drawing and encoding errors.
 pub fn write_atlas_xy(
     dir: &Path,
     ctx: &RunContext<'_>,
-    opts: &AtlasOptions,
+    map: &SnapshotMap,
+    path: &[(f64, f64)],
+    formats: Formats,
 ) -> Result<FigureFile, PlotError> {
-    opts.region.as_ref().map_or(Ok(()), Region::validate)?;
-    let region = opts
-        .region
-        .unwrap_or_else(|| Region::workspace(ctx.manipulator))
-        .with_aspect(xy_plot_aspect((800 - 95, 650 - 54), 60));
-    let grid = atlas_grid(
-        ctx.manipulator,
-        ctx.mode,
-        opts.alpha_rad,
-        region,
-        opts.resolution,
-        opts.resolution,
-    )?;
-    let zero = contours(&grid, 0.0);
-    let bands = SBands::for_max(grid.max_abs());
-    let desired = path_points(ctx.reference, 720)
-        .iter()
-        .map(|p| (p.xy[0], p.xy[1]))
-        .collect();
     let fig = XyFigure {
         ctx: *ctx,
-        alpha: opts.alpha_rad,
-        grid,
-        zero,
-        bands,
-        desired,
+        map,
+        bands: SBands::for_max(map.grid.max_abs()),
+        desired: path,
     };
-    render(&fig, dir, opts.formats)
+    render(&fig, dir, formats)
 }
-
-/// One working mode's grid and S = 0 curves.
-type ModePanel = (WorkingMode, Grid, Vec<Polyline>);
 
 struct ModesFigure<'a> {
     ctx: RunContext<'a>,
     alpha: f64,
-    panels: Vec<ModePanel>,
+    panels: &'a [SnapshotMap],
     bands: SBands,
-    desired: Vec<(f64, f64)>,
+    desired: &'a [(f64, f64)],
 }
 
 impl Painter for ModesFigure<'_> {
@@ -175,7 +176,7 @@ impl Painter for ModesFigure<'_> {
     fn series(&self) -> Vec<String> {
         self.panels
             .iter()
-            .map(|(m, _, _)| format!("mode {m}"))
+            .map(|p| format!("mode {}", p.mode))
             .collect()
     }
     fn paint<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<(), DB> {
@@ -194,9 +195,9 @@ impl Painter for ModesFigure<'_> {
             ),
         )?;
         let (main, bar) = area.split_horizontally(area.dim_in_pixel().0 - 95);
-        for ((mode, grid, zero), panel) in self.panels.iter().zip(main.split_evenly((2, 4)).iter())
-        {
-            let mark = if *mode == self.ctx.mode {
+        for (map, panel) in self.panels.iter().zip(main.split_evenly((2, 4)).iter()) {
+            let (mode, grid, zero) = (map.mode, &map.grid, &map.zero);
+            let mark = if mode == self.ctx.mode {
                 " (scenario)"
             } else {
                 ""
@@ -236,104 +237,151 @@ impl Painter for ModesFigure<'_> {
     }
 }
 
-/// (b) S(x, y) at one α in all eight working modes side by side (one colour scale).
+/// (b) S(x, y) at one α in the working modes side by side on one colour scale: `maps`, one
+/// per panel, from `rrr3_analysis::mode_maps` over a region of shape
+/// [`ATLAS_MODES_ASPECT`], with the scenario's path (`path`). Written as
+/// `dir/atlas_modes_<α>deg.*`, α that of the first map.
 ///
 /// # Errors
-/// As [`write_atlas_xy`].
+/// [`PlotError::OutOfRange`] for no maps or more than eight; I/O, drawing and encoding
+/// errors.
 pub fn write_atlas_modes(
     dir: &Path,
     ctx: &RunContext<'_>,
-    opts: &AtlasOptions,
-) -> Result<FigureFile, PlotError> {
-    opts.region.as_ref().map_or(Ok(()), Region::validate)?;
-    let panel = ((1500 - 95) / 4, (820 - 54) / 2 - 24);
-    let region = opts
-        .region
-        .unwrap_or_else(|| Region::workspace(ctx.manipulator))
-        .with_aspect(xy_plot_aspect(panel, 50));
-    let mut panels = Vec::with_capacity(8);
-    for mode in WorkingMode::all() {
-        let g = atlas_grid(
-            ctx.manipulator,
-            mode,
-            opts.alpha_rad,
-            region,
-            opts.resolution,
-            opts.resolution,
-        )?;
-        let z = contours(&g, 0.0);
-        panels.push((mode, g, z));
-    }
-    let max = panels.iter().map(|p| p.1.max_abs()).fold(0.0, f64::max);
-    let desired = path_points(ctx.reference, 720)
-        .iter()
-        .map(|p| (p.xy[0], p.xy[1]))
-        .collect();
-    let fig = ModesFigure {
-        ctx: *ctx,
-        alpha: opts.alpha_rad,
-        panels,
-        bands: SBands::for_max(max),
-        desired,
-    };
-    render(&fig, dir, opts.formats)
-}
-
-/// (c) |S| over (distance along the scenario's path, α ∈ [−180°, 180°]) with the S = 0
-/// curves, the start orientation held fixed, and the α a run took (if given) on top.
-/// `resolution` nodes along the path and along α.
-///
-/// # Errors
-/// As [`rrr3_analysis::path_alpha_map`]; I/O, drawing and encoding errors.
-pub fn write_atlas_path(
-    dir: &Path,
-    ctx: &RunContext<'_>,
-    run: Option<&RunData>,
-    baseline: Option<&RunData>,
-    resolution: usize,
+    maps: &[SnapshotMap],
+    path: &[(f64, f64)],
     formats: Formats,
 ) -> Result<FigureFile, PlotError> {
-    let idx = run.map(|r| r.decimated(3000));
-    let bidx = baseline.map(|r| r.decimated(3000));
-    let base = baseline.zip(bidx.as_deref());
-    let fig = match (run, idx.as_deref()) {
-        (Some(run), Some(idx)) => {
-            let mut f = PathMapFigure::new(ctx, run, idx, base, resolution, resolution)?;
-            f.name = "atlas_path_alpha".into();
-            f
-        }
-        _ => PathMapFigure::without_run(
-            ctx,
-            resolution,
-            resolution,
-            (-std::f64::consts::PI, std::f64::consts::PI),
-        )?,
+    let Some(first) = maps.first().filter(|_| maps.len() <= 8) else {
+        return Err(PlotError::OutOfRange {
+            what: "mode panels",
+            value: maps.len() as f64,
+            allowed: "1 ..= 8 maps",
+        });
+    };
+    let max = maps.iter().map(|p| p.grid.max_abs()).fold(0.0, f64::max);
+    let fig = ModesFigure {
+        ctx: *ctx,
+        alpha: first.alpha_rad,
+        panels: maps,
+        bands: SBands::for_max(max),
+        desired: path,
     };
     render(&fig, dir, formats)
 }
 
-/// The corridor figure: `|S|` over (distance along the path, α) with the corridor's best
+/// What [`write_atlas_path`] draws, for `rrr3_analysis::path_map_degrees`: `resolution`
+/// nodes along the path and along α, over α ∈ [−180°, 180°] widened to every α of `run`
+/// and `baseline` (without a run: [−π, π]).
+pub fn atlas_path_map_spec(
+    run: Option<&RunData>,
+    baseline: Option<&RunData>,
+    resolution: usize,
+) -> PathMapSpec {
+    PathMapSpec {
+        n_path: resolution,
+        n_alpha: resolution,
+        alpha_range_rad: match run {
+            Some(r) => alpha_range_of(std::iter::once(r).chain(baseline)),
+            None => (-std::f64::consts::PI, std::f64::consts::PI),
+        },
+    }
+}
+
+/// (c) |S| over (distance along the scenario's path, α) — `map`, from
+/// `rrr3_analysis::path_map_degrees` of [`atlas_path_map_spec`] — with the S = 0 curves,
+/// the start orientation held fixed, and the α a run (and its baseline) took on top, if
+/// given (a baseline is drawn only beside a run). Written as `dir/atlas_path_alpha.*`.
+///
+/// # Errors
+/// [`PlotError::MapsDoNotMatch`] for a trace without one distance per record; I/O, drawing
+/// and encoding errors.
+pub fn write_atlas_path(
+    dir: &Path,
+    ctx: &RunContext<'_>,
+    map: &PathMapDegrees,
+    run: Option<PathTrace<'_>>,
+    baseline: Option<PathTrace<'_>>,
+    formats: Formats,
+) -> Result<FigureFile, PlotError> {
+    let idx = run.map(|r| r.run.decimated(3000));
+    let bidx = baseline.map(|r| r.run.decimated(3000));
+    let trace = match (run, idx.as_deref()) {
+        (Some(t), Some(i)) => Some(t.with(i, "run distances along the path")?),
+        _ => None,
+    };
+    let base = match (trace, baseline, bidx.as_deref()) {
+        (Some(_), Some(t), Some(i)) => Some(t.with(i, "baseline distances along the path")?),
+        _ => None,
+    };
+    let fig = PathMapFigure {
+        ctx: *ctx,
+        map,
+        bands: AbsBands::for_max(map.grid_deg.max_abs()),
+        name: "atlas_path_alpha".into(),
+        run: trace,
+        base,
+        corridor: None,
+    };
+    render(&fig, dir, formats)
+}
+
+/// What [`write_corridor_figure`] draws, for `rrr3_analysis::path_map_degrees`: the
+/// corridor's path samples (at most 400) by 360 orientations, over α ∈ [−180°, 180°]
+/// widened to 10° beyond the corridor's profile, its bottleneck and every α of `run`.
+pub fn corridor_map_spec(corridor: &CorridorGrid, run: Option<&RunData>) -> PathMapSpec {
+    let mut lo = -180f64;
+    let mut hi = 180f64;
+    let run_alphas = run
+        .iter()
+        .flat_map(|r| r.records.iter().map(|x| x.config.alpha));
+    for a in corridor
+        .profile
+        .iter()
+        .map(|p| p.alpha_rad)
+        .chain(std::iter::once(corridor.bottleneck.alpha_rad))
+        .chain(run_alphas)
+    {
+        lo = lo.min(a.to_degrees() - 10.0);
+        hi = hi.max(a.to_degrees() + 10.0);
+    }
+    PathMapSpec {
+        n_path: corridor.grid[0].min(400),
+        n_alpha: 360,
+        alpha_range_rad: (lo.to_radians(), hi.to_radians()),
+    }
+}
+
+/// The corridor figure: `|S|` over (distance along the path, α) — `map`, from
+/// `rrr3_analysis::path_map_degrees` of [`corridor_map_spec`] — with the corridor's best
 /// profile, its bottleneck (or, without a corridor, where the path is blocked), the start
 /// orientation held fixed, and the α a run took (if given). Written as `dir/<name>.*`.
 ///
 /// # Errors
-/// As [`rrr3_analysis::path_alpha_map`]; I/O, drawing and encoding errors.
+/// [`PlotError::MapsDoNotMatch`] for a trace without one distance per record; I/O, drawing
+/// and encoding errors.
 pub fn write_corridor_figure(
     dir: &Path,
     name: &str,
     ctx: &RunContext<'_>,
     corridor: &CorridorGrid,
-    run: Option<&RunData>,
+    map: &PathMapDegrees,
+    run: Option<PathTrace<'_>>,
     formats: Formats,
 ) -> Result<FigureFile, PlotError> {
-    let idx = run.map(|r| r.decimated(3000));
-    let mut fig = PathMapFigure::with_corridor(
-        ctx,
-        corridor,
-        run.zip(idx.as_deref()),
-        corridor.grid[0].min(400),
-        360,
-    )?;
-    fig.name = name.to_string();
+    let idx = run.map(|r| r.run.decimated(3000));
+    let trace = match (run, idx.as_deref()) {
+        (Some(t), Some(i)) => Some(t.with(i, "run distances along the path")?),
+        _ => None,
+    };
+    let fig = PathMapFigure {
+        ctx: *ctx,
+        map,
+        bands: AbsBands::for_max(map.grid_deg.max_abs()),
+        name: name.to_string(),
+        run: trace,
+        base: None,
+        corridor: Some(corridor),
+    };
     render(&fig, dir, formats)
 }

@@ -67,7 +67,19 @@ pub enum PlotError {
     /// Encoding a GIF failed.
     #[error("encoding GIF")]
     Gif(#[from] gif::EncodingError),
-    /// From the analysis layer (a map's region, resolution or orientation).
+    /// The finished maps given to a figure are not the ones it draws: their number, or the
+    /// orientation or run they were computed for (compute them from the figure's own spec,
+    /// e.g. [`RunFigureOptions::map_spec`](crate::RunFigureOptions::map_spec)).
+    #[error("the maps do not match the figure: {what}: expected {expected}, got {got}")]
+    MapsDoNotMatch {
+        /// What does not match.
+        what: &'static str,
+        /// What the figure needs (a count, or an orientation in radians).
+        expected: f64,
+        /// What was given.
+        got: f64,
+    },
+    /// From the analysis layer (an animation frame's background map).
     #[error(transparent)]
     Analysis(#[from] AnalysisError),
 }

@@ -5,7 +5,6 @@ use std::path::Path;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use rrr3_control::Reference;
 use rrr3_geometry::{Manipulator, Pose, WorkingMode, platform_vertices};
 use rrr3_sim::Record;
 
@@ -18,8 +17,8 @@ use crate::render::{
     title_block,
 };
 use rrr3_analysis::{
-    CorridorGrid, Grid, PathAlphaMap, Region, SField, atlas_grid, contours, path_alpha_map,
-    path_distance_at, path_points,
+    CorridorGrid, Grid, PathMapDegrees, PathMapSpec, Polyline, Region, RunMapSpec, RunMaps,
+    SnapshotMap,
 };
 
 /// The paper's snapshot poses of figs. 9 and 10 (as printed; `docs/reproduction.md` compares them), `(x, y, α)` in m, m, rad.
@@ -66,8 +65,6 @@ pub struct RunContext<'a> {
     pub manipulator: &'a Manipulator,
     /// Its working mode.
     pub mode: WorkingMode,
-    /// The reference trajectory.
-    pub reference: &'a Reference,
     /// The start orientation α0, radians (fig. 7's fixed-orientation comparison).
     pub alpha0_rad: f64,
     /// The run's planned duration, seconds (the time axes).
@@ -138,22 +135,57 @@ impl RunFigureOptions {
     }
 }
 
-/// Writes every run figure into `dir` and returns what was written.
-///
-/// A failed run is drawn up to its last record, with `FAILED: <reason>` in every title; a
-/// run with no records still gets its axes and a note.
-///
-/// # Errors
-/// [`PlotError::Io`] and drawing or encoding errors; [`PlotError::OutOfRange`] for a bad
-/// resolution or snapshot time.
-pub fn write_run_figures(
-    dir: &Path,
-    ctx: &RunContext<'_>,
-    run: &RunData,
-    baseline: Option<&RunData>,
-    opts: &RunFigureOptions,
-) -> Result<Vec<FigureFile>, PlotError> {
-    if let Snapshots::Times(ts) = &opts.snapshots {
+/// Width/height of the map of a contour snapshot (figs. 2, 9, 10): the 800 × 650 figure less
+/// its 54 px title and 95 px colour bar. [`RunFigureOptions::map_spec`] asks for snapshots of
+/// this shape, so that the grid fills the plotting area.
+pub const SNAPSHOT_ASPECT: f64 = xy_plot_aspect((800 - 95, 650 - 54), 60);
+
+/// Nodes of the run figures' path map along the path and along α.
+const RUN_PATH_MAP_NODES: usize = 360;
+
+/// Points of the path drawn in the run and atlas figures (`rrr3_analysis::path_polyline`).
+pub const PATH_SAMPLES: usize = 720;
+
+impl RunFigureOptions {
+    /// What [`write_run_figures`] draws that a run's records do not hold, for
+    /// `rrr3_analysis::run_maps` to compute: the orientation of each contour snapshot (which
+    /// records the snapshots show is chosen here, from [`Self::snapshots`]), their shape
+    /// ([`SNAPSHOT_ASPECT`]) and resolution, the path map's orientations (the run's and the
+    /// baseline's α, within at least ±180°), S at the start orientation along the path, and
+    /// the instants of the records (their distance along the path).
+    ///
+    /// # Errors
+    /// [`PlotError::OutOfRange`] for a bad snapshot time.
+    pub fn map_spec(
+        &self,
+        ctx: &RunContext<'_>,
+        run: &RunData,
+        baseline: Option<&RunData>,
+    ) -> Result<RunMapSpec, PlotError> {
+        check_snapshot_times(&self.snapshots)?;
+        let picks = snapshot_picks(ctx, run, &self.snapshots);
+        let times = |r: &RunData| r.records.iter().map(|x| x.t_s).collect::<Vec<f64>>();
+        Ok(RunMapSpec {
+            snapshot_alphas_rad: picks.iter().map(|p| p.alpha).collect(),
+            snapshot_aspect: SNAPSHOT_ASPECT,
+            snapshot_resolution: self.contour_resolution,
+            path_samples: PATH_SAMPLES,
+            fixed_alpha_rad: ctx.alpha0_rad,
+            duration_s: ctx.duration_s,
+            fixed_samples: self.max_line_points,
+            path_map: self.path_map.then(|| PathMapSpec {
+                n_path: RUN_PATH_MAP_NODES,
+                n_alpha: RUN_PATH_MAP_NODES,
+                alpha_range_rad: alpha_range_of(std::iter::once(run).chain(baseline)),
+            }),
+            run_times_s: times(run),
+            baseline_times_s: baseline.map(times).unwrap_or_default(),
+        })
+    }
+}
+
+fn check_snapshot_times(snaps: &Snapshots) -> Result<(), PlotError> {
+    if let Snapshots::Times(ts) = snaps {
         for &t in ts {
             if !(t.is_finite() && t >= 0.0) {
                 return Err(PlotError::OutOfRange {
@@ -164,25 +196,119 @@ pub fn write_run_figures(
             }
         }
     }
+    Ok(())
+}
+
+/// The orientations of a path map that shows every α of `runs`: at least [−180°, 180°].
+pub(crate) fn alpha_range_of<'r>(runs: impl Iterator<Item = &'r RunData>) -> (f64, f64) {
+    let mut lo = -180f64;
+    let mut hi = 180f64;
+    for r in runs.flat_map(|r| r.records.iter()) {
+        lo = lo.min(r.config.alpha.to_degrees());
+        hi = hi.max(r.config.alpha.to_degrees());
+    }
+    (lo.to_radians(), hi.to_radians())
+}
+
+/// Errors unless `got == expected`.
+pub(crate) fn check_count(
+    what: &'static str,
+    expected: usize,
+    got: usize,
+) -> Result<(), PlotError> {
+    if expected == got {
+        Ok(())
+    } else {
+        Err(PlotError::MapsDoNotMatch {
+            what,
+            expected: expected as f64,
+            got: got as f64,
+        })
+    }
+}
+
+/// Writes every run figure into `dir` and returns what was written: the records drawn over
+/// `maps`, which `rrr3_analysis::run_maps` computed from [`RunFigureOptions::map_spec`] of
+/// the same context, run, baseline and options.
+///
+/// A failed run is drawn up to its last record, with `FAILED: <reason>` in every title; a
+/// run with no records still gets its axes and a note.
+///
+/// # Errors
+/// [`PlotError::OutOfRange`] for a bad snapshot time; [`PlotError::MapsDoNotMatch`] for maps
+/// of another spec (another number of snapshots or orientation, records or path map);
+/// [`PlotError::Io`] and drawing or encoding errors.
+pub fn write_run_figures(
+    dir: &Path,
+    ctx: &RunContext<'_>,
+    run: &RunData,
+    baseline: Option<&RunData>,
+    maps: &RunMaps,
+    opts: &RunFigureOptions,
+) -> Result<Vec<FigureFile>, PlotError> {
+    check_snapshot_times(&opts.snapshots)?;
+    let picks = snapshot_picks(ctx, run, &opts.snapshots);
+    check_count("contour snapshots", picks.len(), maps.snapshots.len())?;
+    for (p, m) in picks.iter().zip(&maps.snapshots) {
+        if p.alpha.to_bits() != m.alpha_rad.to_bits() || m.mode != ctx.mode {
+            return Err(PlotError::MapsDoNotMatch {
+                what: "contour snapshot orientation (rad)",
+                expected: p.alpha,
+                got: m.alpha_rad,
+            });
+        }
+    }
+    check_count(
+        "path map",
+        opts.path_map as usize,
+        maps.path_map.is_some() as usize,
+    )?;
+    check_count(
+        "run distances along the path",
+        run.records.len(),
+        maps.run_distance_m.len(),
+    )?;
+    check_count(
+        "baseline distances along the path",
+        baseline.map_or(0, |b| b.records.len()),
+        maps.baseline_distance_m.len(),
+    )?;
     let idx = run.decimated(opts.max_line_points);
     let base_idx = baseline.map(|b| b.decimated(opts.max_line_points));
     let base = baseline.zip(base_idx.as_deref());
     let mut out = Vec::new();
     let f = Formats { ..opts.formats };
-    out.push(render(&PathFigure::new(ctx, run, &idx), dir, f)?);
+    let desired = maps.path.as_slice();
+    out.push(render(&PathFigure::new(ctx, run, &idx, desired), dir, f)?);
     out.push(render(&ErrorFigure::new(ctx, run, &idx), dir, f)?);
     out.push(render(&AlphaFigure::new(ctx, run, &idx, base), dir, f)?);
     out.push(render(
-        &SFigure::new(ctx, run, &idx, base, opts.max_line_points),
+        &SFigure::new(ctx, run, &idx, base, &maps.fixed_s),
         dir,
         f,
     )?);
     out.push(render(&TorqueFigure::new(ctx, run, &idx), dir, f)?);
-    for c in contour_figures(ctx, run, &opts.snapshots, opts.contour_resolution)? {
+    for c in contour_figures(ctx, run, picks, &maps.snapshots, desired) {
         out.push(render(&c, dir, f)?);
     }
-    if opts.path_map {
-        let fig = PathMapFigure::new(ctx, run, &idx, base, 360, 360)?;
+    if let Some(map) = &maps.path_map {
+        let fig = PathMapFigure {
+            ctx: *ctx,
+            map,
+            bands: AbsBands::for_max(map.grid_deg.max_abs()),
+            name: "fig_path_alpha_map".into(),
+            run: Some(Trace {
+                run,
+                idx: &idx,
+                distance_m: &maps.run_distance_m,
+            }),
+            base: base.map(|(b, bi)| Trace {
+                run: b,
+                idx: bi,
+                distance_m: &maps.baseline_distance_m,
+            }),
+            corridor: None,
+        };
         out.push(render(&fig, dir, f)?);
     }
     Ok(out)
@@ -266,15 +392,16 @@ struct PathFigure<'a> {
     ctx: RunContext<'a>,
     run: &'a RunData,
     idx: &'a [usize],
-    desired: Vec<(f64, f64)>,
+    desired: &'a [(f64, f64)],
 }
 
 impl<'a> PathFigure<'a> {
-    fn new(ctx: &RunContext<'a>, run: &'a RunData, idx: &'a [usize]) -> Self {
-        let desired = path_points(ctx.reference, 720)
-            .iter()
-            .map(|p| (p.xy[0], p.xy[1]))
-            .collect();
+    fn new(
+        ctx: &RunContext<'a>,
+        run: &'a RunData,
+        idx: &'a [usize],
+        desired: &'a [(f64, f64)],
+    ) -> Self {
         Self {
             ctx: *ctx,
             run,
@@ -284,40 +411,28 @@ impl<'a> PathFigure<'a> {
     }
 }
 
-impl Painter for PathFigure<'_> {
-    fn name(&self) -> String {
-        "fig04_path".into()
-    }
-    fn size(&self) -> (u32, u32) {
-        (800, 700)
-    }
-    fn series(&self) -> Vec<String> {
-        vec![
-            "desired path".into(),
-            "generated path".into(),
-            "start".into(),
-        ]
-    }
-    fn paint<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<(), DB> {
-        root.fill(&WHITE)?;
+impl PathFigure<'_> {
+    /// The subtitle's extra text: the largest tracking error.
+    fn error_note(&self) -> String {
         let recs = &self.run.records;
         let e_max_mm = recs
             .iter()
             .map(|r| r.error_m[0].hypot(r.error_m[1]))
             .fold(0.0, f64::max)
             * 1e3;
-        let extra = if recs.is_empty() {
+        if recs.is_empty() {
             "no records".to_string()
         } else {
             format!("max |e| = {e_max_mm:.2e} mm: the two curves coincide at this scale")
-        };
-        let area = title_block(
-            root,
-            &self
-                .ctx
-                .title("Path tracked vs desired path (paper fig. 4)", self.run),
-            &self.ctx.subtitle(&extra),
-        )?;
+        }
+    }
+
+    /// The chart with equal axes over the desired path and the drawn records.
+    fn chart<'c, DB: DrawingBackend + 'c>(
+        &self,
+        area: &'c DrawingArea<DB, Shift>,
+    ) -> DrawResult<Chart2<'c, DB>, DB> {
+        let recs = &self.run.records;
         let xs = self
             .desired
             .iter()
@@ -338,7 +453,7 @@ impl Painter for PathFigure<'_> {
             y_max: y1,
         }
         .with_aspect((w as f64 - 95.0) / (h as f64 - 75.0));
-        let mut chart = ChartBuilder::on(&area)
+        let mut chart = ChartBuilder::on(area)
             .margin(15)
             .x_label_area_size(45)
             .y_label_area_size(65)
@@ -354,6 +469,35 @@ impl Painter for PathFigure<'_> {
             .label_style(font(14))
             .axis_desc_style(font(16))
             .draw()?;
+        Ok(chart)
+    }
+}
+
+impl Painter for PathFigure<'_> {
+    fn name(&self) -> String {
+        "fig04_path".into()
+    }
+    fn size(&self) -> (u32, u32) {
+        (800, 700)
+    }
+    fn series(&self) -> Vec<String> {
+        vec![
+            "desired path".into(),
+            "generated path".into(),
+            "start".into(),
+        ]
+    }
+    fn paint<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<(), DB> {
+        root.fill(&WHITE)?;
+        let recs = &self.run.records;
+        let area = title_block(
+            root,
+            &self
+                .ctx
+                .title("Path tracked vs desired path (paper fig. 4)", self.run),
+            &self.ctx.subtitle(&self.error_note()),
+        )?;
+        let mut chart = self.chart(&area)?;
         let s = self.series();
         let desired = ShapeStyle {
             color: RGBColor(120, 180, 240).to_rgba(),
@@ -545,6 +689,34 @@ fn baseline_label(b: &RunData, what: &str) -> String {
     }
 }
 
+/// The no-avoidance baseline's `value` over time, dashed, with a cross where it failed.
+fn draw_baseline_curve<'c, DB: DrawingBackend + 'c>(
+    chart: &mut Chart2<'c, DB>,
+    b: &RunData,
+    bi: &[usize],
+    value: impl Fn(&Record) -> f64,
+    label: &str,
+) -> DrawResult<(), DB> {
+    let bs = line(colour::BASELINE, 2);
+    chart
+        .draw_series(DashedLineSeries::new(
+            bi.iter().map(|&k| (b.records[k].t_s, value(&b.records[k]))),
+            8,
+            5,
+            bs,
+        ))?
+        .label(label)
+        .legend(legend_line(bs));
+    if let (true, Some(r)) = (b.status.failed(), b.records.last()) {
+        chart.draw_series(std::iter::once(Cross::new(
+            (r.t_s, value(r)),
+            7,
+            line(BLACK, 2),
+        )))?;
+    }
+    Ok(())
+}
+
 impl Painter for AlphaFigure<'_> {
     fn name(&self) -> String {
         "fig06_alpha".into()
@@ -596,23 +768,7 @@ impl Painter for AlphaFigure<'_> {
             .label(&s[0])
             .legend(legend_line(st));
         if let Some((b, bi)) = self.base {
-            let bs = line(colour::BASELINE, 2);
-            chart
-                .draw_series(DashedLineSeries::new(
-                    bi.iter().map(|&k| (b.records[k].t_s, deg(&b.records[k]))),
-                    8,
-                    5,
-                    bs,
-                ))?
-                .label(&s[1])
-                .legend(legend_line(bs));
-            if let (true, Some(r)) = (b.status.failed(), b.records.last()) {
-                chart.draw_series(std::iter::once(Cross::new(
-                    (r.t_s, deg(r)),
-                    7,
-                    line(BLACK, 2),
-                )))?;
-            }
+            draw_baseline_curve(&mut chart, b, bi, deg, &s[1])?;
         }
         if recs.is_empty() {
             note(&area, "no records")?;
@@ -629,7 +785,7 @@ struct SFigure<'a> {
     idx: &'a [usize],
     base: Base<'a>,
     /// S along the reference path at α0 by IK, in pieces where reachable.
-    fixed: Vec<Vec<(f64, f64)>>,
+    fixed: &'a [Polyline],
 }
 
 impl<'a> SFigure<'a> {
@@ -638,23 +794,8 @@ impl<'a> SFigure<'a> {
         run: &'a RunData,
         idx: &'a [usize],
         base: Base<'a>,
-        n: usize,
+        fixed: &'a [Polyline],
     ) -> Self {
-        let field = SField::new(ctx.manipulator, ctx.mode, ctx.alpha0_rad);
-        let mut fixed: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
-        for k in 0..=n {
-            let t = ctx.duration_s * k as f64 / n as f64;
-            let r = ctx.reference.at(t).r;
-            match field.at(r.x, r.y) {
-                Some(s) => fixed.last_mut().map_or((), |l| l.push((t, s))),
-                None => {
-                    if fixed.last().is_some_and(|l| !l.is_empty()) {
-                        fixed.push(Vec::new());
-                    }
-                }
-            }
-        }
-        fixed.retain(|l| !l.is_empty());
         Self {
             ctx: *ctx,
             run,
@@ -662,6 +803,57 @@ impl<'a> SFigure<'a> {
             base,
             fixed,
         }
+    }
+}
+
+impl SFigure<'_> {
+    /// The S axis's range (holding 0) and the legend's corner.
+    fn y_range_and_legend_corner(&self) -> ((f64, f64), SeriesLabelPosition) {
+        let recs = &self.run.records;
+        let mut vals: Vec<f64> = self.idx.iter().map(|&k| recs[k].s).collect();
+        vals.extend(self.fixed.iter().flatten().map(|p| p.1));
+        vals.push(0.0);
+        if let Some((b, bi)) = self.base {
+            vals.extend(bi.iter().map(|&k| b.records[k].s));
+        }
+        let yr = padded_range(vals.iter().copied());
+        let mut pts: Vec<(f64, f64)> = self.idx.iter().map(|&k| (recs[k].t_s, recs[k].s)).collect();
+        pts.extend(self.fixed.iter().flatten().copied());
+        if let Some((b, bi)) = self.base {
+            pts.extend(bi.iter().map(|&k| (b.records[k].t_s, b.records[k].s)));
+        }
+        let corner = emptiest_corner(
+            pts.into_iter(),
+            (0.0, self.ctx.duration_s),
+            yr,
+            (0.65, 0.22),
+        );
+        (yr, corner)
+    }
+
+    /// S at the fixed start orientation, dashed, piece by piece (or a legend entry saying
+    /// the path is out of reach there).
+    fn draw_fixed<'c, DB: DrawingBackend + 'c>(
+        &self,
+        chart: &mut Chart2<'c, DB>,
+        label: &str,
+    ) -> DrawResult<(), DB> {
+        let fs = line(colour::FIXED, 2);
+        let mut first = true;
+        for piece in self.fixed {
+            let a = chart.draw_series(DashedLineSeries::new(piece.iter().copied(), 10, 5, fs))?;
+            if first {
+                a.label(label).legend(legend_line(fs));
+                first = false;
+            }
+        }
+        if first {
+            chart
+                .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())?
+                .label(format!("{label} — out of reach"))
+                .legend(legend_line(fs));
+        }
+        Ok(())
     }
 }
 
@@ -696,24 +888,7 @@ impl Painter for SFigure<'_> {
             ),
             &self.ctx.subtitle("S = 0: type-II singularity"),
         )?;
-        let mut vals: Vec<f64> = self.idx.iter().map(|&k| recs[k].s).collect();
-        vals.extend(self.fixed.iter().flatten().map(|p| p.1));
-        vals.push(0.0);
-        if let Some((b, bi)) = self.base {
-            vals.extend(bi.iter().map(|&k| b.records[k].s));
-        }
-        let yr = padded_range(vals.iter().copied());
-        let mut pts: Vec<(f64, f64)> = self.idx.iter().map(|&k| (recs[k].t_s, recs[k].s)).collect();
-        pts.extend(self.fixed.iter().flatten().copied());
-        if let Some((b, bi)) = self.base {
-            pts.extend(bi.iter().map(|&k| (b.records[k].t_s, b.records[k].s)));
-        }
-        let corner = emptiest_corner(
-            pts.into_iter(),
-            (0.0, self.ctx.duration_s),
-            yr,
-            (0.65, 0.22),
-        );
+        let (yr, corner) = self.y_range_and_legend_corner();
         let mut chart = time_chart(&area, self.ctx.duration_s, yr, "S")?;
         chart.draw_series(std::iter::once(PathElement::new(
             vec![(0.0, 0.0), (self.ctx.duration_s, 0.0)],
@@ -728,35 +903,9 @@ impl Painter for SFigure<'_> {
             ))?
             .label(&s[0])
             .legend(legend_line(st));
-        let fs = line(colour::FIXED, 2);
-        let mut first = true;
-        for piece in &self.fixed {
-            let a = chart.draw_series(DashedLineSeries::new(piece.iter().copied(), 10, 5, fs))?;
-            if first {
-                a.label(&s[1]).legend(legend_line(fs));
-                first = false;
-            }
-        }
-        if first {
-            chart
-                .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())?
-                .label(format!("{} — out of reach", s[1]))
-                .legend(legend_line(fs));
-        }
+        self.draw_fixed(&mut chart, &s[1])?;
         if let Some((b, bi)) = self.base {
-            let bs = line(colour::BASELINE, 2);
-            chart
-                .draw_series(DashedLineSeries::new(
-                    bi.iter().map(|&k| (b.records[k].t_s, b.records[k].s)),
-                    8,
-                    5,
-                    bs,
-                ))?
-                .label(&s[2])
-                .legend(legend_line(bs));
-            if let (true, Some(r)) = (b.status.failed(), b.records.last()) {
-                chart.draw_series(std::iter::once(Cross::new((r.t_s, r.s), 7, line(BLACK, 2))))?;
-            }
+            draw_baseline_curve(&mut chart, b, bi, |r| r.s, &s[2])?;
         }
         if recs.is_empty() {
             note(&area, "no records")?;
@@ -863,27 +1012,46 @@ pub(crate) struct ContourFigure<'a> {
     at: Option<usize>,
     alpha: f64,
     t_s: f64,
-    grid: Grid,
-    zero: Vec<Vec<(f64, f64)>>,
+    map: &'a SnapshotMap,
     bands: SBands,
-    desired: Vec<(f64, f64)>,
+    desired: &'a [(f64, f64)],
     paper: Option<(usize, Pose)>,
 }
 
-fn contour_figures<'a>(
-    ctx: &RunContext<'a>,
-    run: &'a RunData,
-    snaps: &Snapshots,
-    resolution: usize,
-) -> Result<Vec<ContourFigure<'a>>, PlotError> {
+/// Which records the contour snapshots show.
+struct Pick {
+    /// The file stem.
+    name: String,
+    /// The record shown (None: no records; then α0 at t = 0).
+    at: Option<usize>,
+    /// The paper's snapshot it stands for.
+    paper: Option<(usize, Pose)>,
+    /// The orientation of its map, radians.
+    alpha: f64,
+    /// The instant shown, seconds.
+    t_s: f64,
+}
+
+fn snapshot_picks(ctx: &RunContext<'_>, run: &RunData, snaps: &Snapshots) -> Vec<Pick> {
     let recs = &run.records;
-    // (file stem, record shown, the paper's snapshot it stands for)
-    type Pick = (String, Option<usize>, Option<(usize, Pose)>);
-    let mut picks: Vec<Pick> = Vec::new();
+    let pick = |name: String, at: Option<usize>, paper: Option<(usize, Pose)>| {
+        let (alpha, t_s) = match at {
+            Some(i) => (recs[i].config.alpha, recs[i].t_s),
+            None => (ctx.alpha0_rad, 0.0),
+        };
+        Pick {
+            name,
+            at,
+            paper,
+            alpha,
+            t_s,
+        }
+    };
+    let mut picks = Vec::new();
     match snaps {
         Snapshots::None => {}
         Snapshots::Paper => {
-            picks.push((
+            picks.push(pick(
                 "fig02_contours".into(),
                 (!recs.is_empty()).then_some(0),
                 None,
@@ -891,7 +1059,7 @@ fn contour_figures<'a>(
             if !recs.is_empty() {
                 for (k, p) in PAPER_SNAPSHOTS.iter().enumerate() {
                     let i = nearest_in_space(recs, p.x_m, p.y_m);
-                    picks.push((
+                    picks.push(pick(
                         format!("{}_contours", PAPER_SNAPSHOT_NAMES[k]),
                         i,
                         Some((k, *p)),
@@ -901,54 +1069,43 @@ fn contour_figures<'a>(
         }
         Snapshots::Times(ts) => {
             for &t in ts {
-                picks.push((format!("contours_t{t:.3}s"), nearest_in_time(recs, t), None));
+                picks.push(pick(
+                    format!("contours_t{t:.3}s"),
+                    nearest_in_time(recs, t),
+                    None,
+                ));
             }
         }
     }
-    // The grid fills the plotting area (the figure is 800 × 650 with a 54 px title and a
-    // 95 px colour bar).
-    let region =
-        Region::workspace(ctx.manipulator).with_aspect(xy_plot_aspect((800 - 95, 650 - 54), 60));
-    let desired: Vec<(f64, f64)> = path_points(ctx.reference, 720)
-        .iter()
-        .map(|p| (p.xy[0], p.xy[1]))
-        .collect();
-    let mut figs = Vec::with_capacity(picks.len());
-    for (name, at, paper) in picks {
-        let (alpha, t_s) = match at {
-            Some(i) => (recs[i].config.alpha, recs[i].t_s),
-            None => (ctx.alpha0_rad, 0.0),
-        };
-        let grid = atlas_grid(
-            ctx.manipulator,
-            ctx.mode,
-            alpha,
-            region,
-            resolution,
-            resolution,
-        )?;
-        let zero = contours(&grid, 0.0);
-        figs.push(ContourFigure {
+    picks
+}
+
+/// The snapshots of `picks` over their maps, on one colour scale, so that they compare.
+fn contour_figures<'a>(
+    ctx: &RunContext<'a>,
+    run: &'a RunData,
+    picks: Vec<Pick>,
+    maps: &'a [SnapshotMap],
+    desired: &'a [(f64, f64)],
+) -> Vec<ContourFigure<'a>> {
+    let max = maps.iter().map(|m| m.grid.max_abs()).fold(0.0, f64::max);
+    let bands = SBands::for_max(max);
+    picks
+        .into_iter()
+        .zip(maps)
+        .map(|(p, map)| ContourFigure {
             ctx: *ctx,
             run,
-            name,
-            at,
-            alpha,
-            t_s,
-            grid,
-            zero,
-            bands: SBands::for_max(1.0),
-            desired: desired.clone(),
-            paper,
-        });
-    }
-    // One colour scale for all snapshots, so that they compare.
-    let max = figs.iter().map(|f| f.grid.max_abs()).fold(0.0, f64::max);
-    let bands = SBands::for_max(max);
-    for f in &mut figs {
-        f.bands = bands;
-    }
-    Ok(figs)
+            name: p.name,
+            at: p.at,
+            alpha: p.alpha,
+            t_s: p.t_s,
+            map,
+            bands,
+            desired,
+            paper: p.paper,
+        })
+        .collect()
 }
 
 /// Draws S over the workspace: cells, unreachable grey, the S = 0 curve.
@@ -969,10 +1126,12 @@ pub(crate) fn draw_s_map<'c, DB: DrawingBackend + 'c>(
 }
 
 /// Width/height of the plotting area that [`xy_chart`] makes in an area of `(w, h)` pixels.
-pub(crate) fn xy_plot_aspect((w, h): (u32, u32), label_size: u32) -> f64 {
+/// A `const fn`, so that the figures' map shapes are constants: `⌊0.75·label_size⌋` is
+/// written as the integer `3·label_size / 4`, which is the same number.
+pub(crate) const fn xy_plot_aspect((w, h): (u32, u32), label_size: u32) -> f64 {
     let m = 12.0;
     let pw = w as f64 - label_size as f64 - 20.0 - 2.0 * m;
-    let ph = h as f64 - (label_size as f64 * 0.75).floor() - 2.0 * m;
+    let ph = h as f64 - (3 * label_size / 4) as f64 - 2.0 * m;
     pw.max(10.0) / ph.max(10.0)
 }
 
@@ -1003,31 +1162,13 @@ pub(crate) fn xy_chart<'a, DB: DrawingBackend>(
     Ok((chart, region))
 }
 
-impl Painter for ContourFigure<'_> {
-    fn name(&self) -> String {
-        self.name.clone()
+impl ContourFigure<'_> {
+    fn has_unreachable(&self) -> bool {
+        self.map.grid.values.iter().any(|v| v.is_none())
     }
-    fn size(&self) -> (u32, u32) {
-        (800, 650)
-    }
-    fn series(&self) -> Vec<String> {
-        let mut v = vec![];
-        if self.grid.values.iter().any(|v| v.is_none()) {
-            v.push("unreachable in this mode".to_string());
-        }
-        v.push(if self.zero.is_empty() {
-            "S = 0 (singular) (none in view)".into()
-        } else {
-            "S = 0 (singular)".into()
-        });
-        v.push("desired path".into());
-        if self.at.is_some() {
-            v.extend(["trace so far".into(), "current point and platform".into()]);
-        }
-        v
-    }
-    fn paint<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<(), DB> {
-        root.fill(&WHITE)?;
+
+    /// The title and the subtitle's extra text.
+    fn headings(&self) -> (String, String) {
         let what = match self.paper {
             Some((k, _)) => format!(
                 "S(x, y) at α = {:.4} rad, t = {:.3} s (paper fig. {})",
@@ -1061,20 +1202,82 @@ impl Painter for ContourFigure<'_> {
             (_, None) => "no records: the start orientation".into(),
             _ => String::new(),
         };
+        (what, extra)
+    }
+
+    /// The trace up to record `i`, the platform there and its centroid.
+    fn draw_trace_and_platform<'c, DB: DrawingBackend + 'c>(
+        &self,
+        chart: &mut Chart2<'c, DB>,
+        i: usize,
+        labels: (&str, &str),
+    ) -> DrawResult<(), DB> {
+        let recs = &self.run.records;
+        let idx = decimate(i + 1, 1500);
+        let ts = line(colour::RUN, 3);
+        chart
+            .draw_series(LineSeries::new(idx.iter().map(|&k| xy(&recs[k])), ts))?
+            .label(labels.0)
+            .legend(legend_line(ts));
+        let r = &recs[i];
+        let pose = Pose {
+            x_m: r.position_m[0],
+            y_m: r.position_m[1],
+            alpha_rad: r.config.alpha,
+        };
+        let v = platform_vertices(self.ctx.manipulator, &pose);
+        let mut tri: Vec<(f64, f64)> = v.iter().map(|p| (p[0], p[1])).collect();
+        tri.push(tri[0]);
+        let ps = line(RGBColor(0, 102, 0), 2);
+        chart.draw_series(std::iter::once(PathElement::new(tri, ps)))?;
+        chart
+            .draw_series(std::iter::once(Circle::new(
+                xy(r),
+                5,
+                RGBColor(0, 102, 0).filled(),
+            )))?
+            .label(labels.1)
+            .legend(|(x, y)| Circle::new((x + 10, y), 5, RGBColor(0, 102, 0).filled()));
+        Ok(())
+    }
+}
+
+impl Painter for ContourFigure<'_> {
+    fn name(&self) -> String {
+        self.name.clone()
+    }
+    fn size(&self) -> (u32, u32) {
+        (800, 650)
+    }
+    fn series(&self) -> Vec<String> {
+        let mut v = vec![];
+        if self.has_unreachable() {
+            v.push("unreachable in this mode".to_string());
+        }
+        v.push(if self.map.zero.is_empty() {
+            "S = 0 (singular) (none in view)".into()
+        } else {
+            "S = 0 (singular)".into()
+        });
+        v.push("desired path".into());
+        if self.at.is_some() {
+            v.extend(["trace so far".into(), "current point and platform".into()]);
+        }
+        v
+    }
+    fn paint<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<(), DB> {
+        root.fill(&WHITE)?;
+        let (what, extra) = self.headings();
         let area = title_block(
             root,
             &self.ctx.title(&what, self.run),
             &self.ctx.subtitle_short(&extra),
         )?;
         let (main, bar) = area.split_horizontally(area.dim_in_pixel().0 - 95);
-        let (mut chart, _) = xy_chart(&main, self.grid.region, 60)?;
-        draw_s_map(&mut chart, &self.grid, &self.zero, &self.bands)?;
+        let (mut chart, _) = xy_chart(&main, self.map.grid.region, 60)?;
+        draw_s_map(&mut chart, &self.map.grid, &self.map.zero, &self.bands)?;
         let s = self.series();
-        let off = if self.grid.values.iter().any(|v| v.is_none()) {
-            2
-        } else {
-            1
-        };
+        let off = if self.has_unreachable() { 2 } else { 1 };
         let ds = line(colour::DESIRED, 2);
         chart
             .draw_series(DashedLineSeries::new(
@@ -1086,32 +1289,7 @@ impl Painter for ContourFigure<'_> {
             .label(&s[off])
             .legend(legend_line(ds));
         if let Some(i) = self.at {
-            let recs = &self.run.records;
-            let idx = decimate(i + 1, 1500);
-            let ts = line(colour::RUN, 3);
-            chart
-                .draw_series(LineSeries::new(idx.iter().map(|&k| xy(&recs[k])), ts))?
-                .label(&s[off + 1])
-                .legend(legend_line(ts));
-            let r = &recs[i];
-            let pose = Pose {
-                x_m: r.position_m[0],
-                y_m: r.position_m[1],
-                alpha_rad: r.config.alpha,
-            };
-            let v = platform_vertices(self.ctx.manipulator, &pose);
-            let mut tri: Vec<(f64, f64)> = v.iter().map(|p| (p[0], p[1])).collect();
-            tri.push(tri[0]);
-            let ps = line(RGBColor(0, 102, 0), 2);
-            chart.draw_series(std::iter::once(PathElement::new(tri, ps)))?;
-            chart
-                .draw_series(std::iter::once(Circle::new(
-                    xy(r),
-                    5,
-                    RGBColor(0, 102, 0).filled(),
-                )))?
-                .label(&s[off + 2])
-                .legend(|(x, y)| Circle::new((x + 10, y), 5, RGBColor(0, 102, 0).filled()));
+            self.draw_trace_and_platform(&mut chart, i, (&s[off + 1], &s[off + 2]))?;
         }
         legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         colour_bar_s(&bar, &self.bands, "S")
@@ -1120,157 +1298,53 @@ impl Painter for ContourFigure<'_> {
 
 // ---------------------------------------------------------------- the path map
 
+/// A run drawn on the path map: its records, the ones drawn, and each record's distance
+/// along the path.
+#[derive(Clone, Copy)]
+pub(crate) struct Trace<'a> {
+    pub(crate) run: &'a RunData,
+    pub(crate) idx: &'a [usize],
+    /// `distance_m[k]`: record `k`'s distance along the path, metres.
+    pub(crate) distance_m: &'a [f64],
+}
+
+impl Trace<'_> {
+    /// (distance along the path, α in degrees) of record `i`.
+    fn at(&self, i: usize) -> (f64, f64) {
+        (
+            self.distance_m[i],
+            self.run.records[i].config.alpha.to_degrees(),
+        )
+    }
+    /// The point of the last record, if the run failed there.
+    fn failed_end(&self) -> Option<(f64, f64)> {
+        let n = self.run.records.len();
+        (self.run.status.failed() && n > 0).then(|| self.at(n - 1))
+    }
+}
+
 /// |S| over (distance along the path, α) with the run's α on top.
 pub(crate) struct PathMapFigure<'a> {
     pub(crate) ctx: RunContext<'a>,
-    pub(crate) run: Option<&'a RunData>,
-    pub(crate) idx: Option<&'a [usize]>,
-    pub(crate) base: Base<'a>,
-    pub(crate) map: PathAlphaMap,
-    pub(crate) grid_deg: Grid,
-    pub(crate) zero_deg: Vec<Vec<(f64, f64)>>,
+    pub(crate) map: &'a PathMapDegrees,
     pub(crate) bands: AbsBands,
     pub(crate) name: String,
+    pub(crate) run: Option<Trace<'a>>,
+    pub(crate) base: Option<Trace<'a>>,
     /// A corridor drawn on top: its profile and bottleneck (or blockage).
     pub(crate) corridor: Option<&'a CorridorGrid>,
 }
 
-impl<'a> PathMapFigure<'a> {
-    /// The map around a corridor's profile (and a run's α, if given).
-    pub(crate) fn with_corridor(
-        ctx: &RunContext<'a>,
-        corridor: &'a CorridorGrid,
-        run: Option<(&'a RunData, &'a [usize])>,
-        n_path: usize,
-        n_alpha: usize,
-    ) -> Result<Self, PlotError> {
-        let mut lo = -180f64;
-        let mut hi = 180f64;
-        let run_alphas = run
-            .iter()
-            .flat_map(|(r, _)| r.records.iter().map(|x| x.config.alpha));
-        for a in corridor
-            .profile
-            .iter()
-            .map(|p| p.alpha_rad)
-            .chain(std::iter::once(corridor.bottleneck.alpha_rad))
-            .chain(run_alphas)
-        {
-            lo = lo.min(a.to_degrees() - 10.0);
-            hi = hi.max(a.to_degrees() + 10.0);
-        }
-        let mut f = Self::without_run(ctx, n_path, n_alpha, (lo.to_radians(), hi.to_radians()))?;
-        if let Some((r, idx)) = run {
-            f.run = Some(r);
-            f.idx = Some(idx);
-        }
-        f.corridor = Some(corridor);
-        f.name = "corridor".into();
-        Ok(f)
+impl PathMapFigure<'_> {
+    fn has_unreachable(&self) -> bool {
+        self.map.grid_deg.values.iter().any(|v| v.is_none())
     }
 
-    pub(crate) fn new(
-        ctx: &RunContext<'a>,
-        run: &'a RunData,
-        idx: &'a [usize],
-        base: Base<'a>,
-        n_path: usize,
-        n_alpha: usize,
-    ) -> Result<Self, PlotError> {
-        let mut lo = -180f64;
-        let mut hi = 180f64;
-        for r in run
-            .records
-            .iter()
-            .chain(base.iter().flat_map(|b| b.0.records.iter()))
-        {
-            lo = lo.min(r.config.alpha.to_degrees());
-            hi = hi.max(r.config.alpha.to_degrees());
-        }
-        let mut f = Self::without_run(ctx, n_path, n_alpha, (lo.to_radians(), hi.to_radians()))?;
-        f.run = Some(run);
-        f.idx = Some(idx);
-        f.base = base;
-        f.name = "fig_path_alpha_map".into();
-        Ok(f)
-    }
-
-    pub(crate) fn without_run(
-        ctx: &RunContext<'a>,
-        n_path: usize,
-        n_alpha: usize,
-        alpha_range: (f64, f64),
-    ) -> Result<Self, PlotError> {
-        let map = path_alpha_map(
-            ctx.manipulator,
-            ctx.mode,
-            ctx.reference,
-            n_path,
-            n_alpha,
-            alpha_range,
-        )?;
-        let mut grid_deg = map.as_grid();
-        grid_deg.region.y_min = grid_deg.region.y_min.to_degrees();
-        grid_deg.region.y_max = grid_deg.region.y_max.to_degrees();
-        let zero_deg = contours(&grid_deg, 0.0);
-        let abs_max = grid_deg.max_abs();
-        Ok(Self {
-            ctx: *ctx,
-            run: None,
-            idx: None,
-            base: None,
-            map,
-            grid_deg,
-            zero_deg,
-            bands: AbsBands::for_max(abs_max),
-            name: "atlas_path_alpha".into(),
-            corridor: None,
-        })
-    }
-}
-
-impl Painter for PathMapFigure<'_> {
-    fn name(&self) -> String {
-        self.name.clone()
-    }
-    fn size(&self) -> (u32, u32) {
-        (900, 740)
-    }
-    fn series(&self) -> Vec<String> {
-        let mut v = vec![];
-        if self.map.values.iter().any(|v| v.is_none()) {
-            v.push("unreachable in this mode".to_string());
-        }
-        v.push(if self.zero_deg.is_empty() {
-            "S = 0 (singular) (none in view)".into()
-        } else {
-            "S = 0 (singular)".into()
-        });
-        v.push(format!(
-            "fixed α = α0 = {:.1}°",
-            self.ctx.alpha0_rad.to_degrees()
-        ));
-        if let Some(c) = self.corridor {
-            if c.feasible {
-                v.push(format!("best profile: min |S| = m* = {:.3}", c.margin));
-                v.push("its bottleneck".into());
-            } else {
-                v.push("best profile until blocked".into());
-                v.push("where every profile is blocked".into());
-            }
-        }
-        if self.run.is_some() {
-            v.push("α taken by the controller".into());
-        }
-        if let Some((b, _)) = self.base {
-            v.push(baseline_label(b, "α"));
-        }
-        v
-    }
-    fn paint<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<(), DB> {
-        root.fill(&WHITE)?;
-        let failed = self.run.map_or(String::new(), |r| r.status.title_suffix());
-        let (title, subtitle) = match self.corridor {
+    fn headings(&self) -> (String, String) {
+        let failed = self
+            .run
+            .map_or(String::new(), |r| r.run.status.title_suffix());
+        match self.corridor {
             Some(c) => (
                 format!(
                     "Orientation corridor — {}{}",
@@ -1299,14 +1373,18 @@ impl Painter for PathMapFigure<'_> {
                 self.ctx
                     .subtitle("dark bands: an orientation held there meets a singularity"),
             ),
-        };
-        let area = title_block(root, &title, &subtitle)?;
-        let (left, bar) = area.split_horizontally(area.dim_in_pixel().0 - 95);
-        let (main, strip) = left.split_vertically(left.dim_in_pixel().1 - 68);
-        let mut keys: Vec<Key> = Vec::new();
-        let r = self.grid_deg.region;
+        }
+    }
+
+    /// The axes, the |S| cells and the S = 0 curves.
+    fn draw_map<'c, DB: DrawingBackend + 'c>(
+        &self,
+        main: &'c DrawingArea<DB, Shift>,
+        keys: &mut Vec<Key>,
+    ) -> DrawResult<Chart2<'c, DB>, DB> {
+        let r = self.map.grid_deg.region;
         let fmt = tick_format(r.y_max - r.y_min);
-        let mut chart = ChartBuilder::on(&main)
+        let mut chart = ChartBuilder::on(main)
             .margin(12)
             .x_label_area_size(45)
             .y_label_area_size(70)
@@ -1322,27 +1400,154 @@ impl Painter for PathMapFigure<'_> {
             .draw()?;
         draw_field(
             &mut chart,
-            &self.grid_deg,
+            &self.map.grid_deg,
             |v| self.bands.band(v),
             |b| self.bands.colour(b),
             Some("unreachable in this mode"),
         )?;
-        if self.map.values.iter().any(|v| v.is_none()) {
+        if self.has_unreachable() {
             keys.push(Key::Patch(colour::UNREACHABLE));
         }
         draw_polylines(
             &mut chart,
-            &self.zero_deg,
+            &self.map.zero_deg,
             line(RGBColor(255, 255, 255), 2),
             "S = 0 (singular)",
         )?;
         keys.push(Key::LineOnDark(line(RGBColor(255, 255, 255), 2)));
-        let s = self.series();
-        let mut k = if self.map.values.iter().any(|v| v.is_none()) {
-            2
+        Ok(chart)
+    }
+
+    /// The corridor's best profile and its bottleneck (or where it is blocked).
+    fn draw_corridor<'c, DB: DrawingBackend + 'c>(
+        chart: &mut Chart2<'c, DB>,
+        c: &CorridorGrid,
+        label: &str,
+        keys: &mut Vec<Key>,
+    ) -> DrawResult<(), DB> {
+        let cs = line(RGBColor(0, 229, 255), 3);
+        keys.push(Key::Line(cs));
+        chart
+            .draw_series(LineSeries::new(
+                c.profile.iter().map(|p| (p.s_m, p.alpha_rad.to_degrees())),
+                cs,
+            ))?
+            .label(label)
+            .legend(legend_line(cs));
+        let b = c.bottleneck;
+        let at = (b.s_m, b.alpha_rad.to_degrees());
+        let mark = RGBColor(255, 221, 0);
+        keys.push(Key::Patch(mark));
+        if c.feasible {
+            chart.draw_series(std::iter::once(Circle::new(at, 8, mark.filled())))?;
+            chart.draw_series(std::iter::once(Circle::new(at, 8, BLACK.stroke_width(2))))?;
         } else {
-            1
-        };
+            chart.draw_series(std::iter::once(Cross::new(at, 10, mark.stroke_width(4))))?;
+        }
+        Ok(())
+    }
+
+    /// The α a run took (solid red), with a cross where it failed.
+    fn draw_run<'c, DB: DrawingBackend + 'c>(
+        chart: &mut Chart2<'c, DB>,
+        t: &Trace<'_>,
+        label: &str,
+        keys: &mut Vec<Key>,
+    ) -> DrawResult<(), DB> {
+        let rs = line(RGBColor(255, 51, 51), 3);
+        keys.push(Key::Line(rs));
+        chart
+            .draw_series(LineSeries::new(t.idx.iter().map(|&i| t.at(i)), rs))?
+            .label(label)
+            .legend(legend_line(rs));
+        if let Some(p) = t.failed_end() {
+            chart.draw_series(std::iter::once(Cross::new(
+                p,
+                8,
+                line(RGBColor(255, 51, 51), 3),
+            )))?;
+        }
+        Ok(())
+    }
+
+    /// The α the baseline took (dashed white), with a cross where it failed.
+    fn draw_baseline<'c, DB: DrawingBackend + 'c>(
+        chart: &mut Chart2<'c, DB>,
+        t: &Trace<'_>,
+        label: &str,
+        keys: &mut Vec<Key>,
+    ) -> DrawResult<(), DB> {
+        let bs = line(RGBColor(255, 255, 255), 2);
+        keys.push(Key::Line(line(RGBColor(150, 150, 150), 2)));
+        chart
+            .draw_series(DashedLineSeries::new(
+                t.idx.iter().map(|&i| t.at(i)),
+                6,
+                4,
+                bs,
+            ))?
+            .label(label)
+            .legend(legend_line(bs));
+        if let Some(p) = t.failed_end() {
+            chart.draw_series(std::iter::once(Cross::new(
+                p,
+                8,
+                line(RGBColor(255, 255, 255), 3),
+            )))?;
+        }
+        Ok(())
+    }
+}
+
+impl Painter for PathMapFigure<'_> {
+    fn name(&self) -> String {
+        self.name.clone()
+    }
+    fn size(&self) -> (u32, u32) {
+        (900, 740)
+    }
+    fn series(&self) -> Vec<String> {
+        let mut v = vec![];
+        if self.has_unreachable() {
+            v.push("unreachable in this mode".to_string());
+        }
+        v.push(if self.map.zero_deg.is_empty() {
+            "S = 0 (singular) (none in view)".into()
+        } else {
+            "S = 0 (singular)".into()
+        });
+        v.push(format!(
+            "fixed α = α0 = {:.1}°",
+            self.ctx.alpha0_rad.to_degrees()
+        ));
+        if let Some(c) = self.corridor {
+            if c.feasible {
+                v.push(format!("best profile: min |S| = m* = {:.3}", c.margin));
+                v.push("its bottleneck".into());
+            } else {
+                v.push("best profile until blocked".into());
+                v.push("where every profile is blocked".into());
+            }
+        }
+        if self.run.is_some() {
+            v.push("α taken by the controller".into());
+        }
+        if let Some(b) = self.base {
+            v.push(baseline_label(b.run, "α"));
+        }
+        v
+    }
+    fn paint<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<(), DB> {
+        root.fill(&WHITE)?;
+        let (title, subtitle) = self.headings();
+        let area = title_block(root, &title, &subtitle)?;
+        let (left, bar) = area.split_horizontally(area.dim_in_pixel().0 - 95);
+        let (main, strip) = left.split_vertically(left.dim_in_pixel().1 - 68);
+        let mut keys: Vec<Key> = Vec::new();
+        let mut chart = self.draw_map(&main, &mut keys)?;
+        let s = self.series();
+        let mut k = if self.has_unreachable() { 2 } else { 1 };
+        let r = self.map.grid_deg.region;
         let a0 = self.ctx.alpha0_rad.to_degrees();
         let fs = line(colour::FIXED, 3);
         keys.push(Key::Line(fs));
@@ -1357,80 +1562,15 @@ impl Painter for PathMapFigure<'_> {
             .legend(legend_line(fs));
         k += 1;
         if let Some(c) = self.corridor {
-            let cs = line(RGBColor(0, 229, 255), 3);
-            keys.push(Key::Line(cs));
-            chart
-                .draw_series(LineSeries::new(
-                    c.profile.iter().map(|p| (p.s_m, p.alpha_rad.to_degrees())),
-                    cs,
-                ))?
-                .label(&s[k])
-                .legend(legend_line(cs));
-            k += 1;
-            let b = c.bottleneck;
-            let at = (b.s_m, b.alpha_rad.to_degrees());
-            let mark = RGBColor(255, 221, 0);
-            keys.push(Key::Patch(mark));
-            if c.feasible {
-                chart.draw_series(std::iter::once(Circle::new(at, 8, mark.filled())))?;
-                chart.draw_series(std::iter::once(Circle::new(at, 8, BLACK.stroke_width(2))))?;
-            } else {
-                chart.draw_series(std::iter::once(Cross::new(at, 10, mark.stroke_width(4))))?;
-            }
+            Self::draw_corridor(&mut chart, c, &s[k], &mut keys)?;
+            k += 2;
+        }
+        if let Some(t) = &self.run {
+            Self::draw_run(&mut chart, t, &s[k], &mut keys)?;
             k += 1;
         }
-        if let (Some(run), Some(idx)) = (self.run, self.idx) {
-            let rs = line(RGBColor(255, 51, 51), 3);
-            keys.push(Key::Line(rs));
-            let pts = idx.iter().map(|&i| {
-                let rec = &run.records[i];
-                (
-                    path_distance_at(self.ctx.reference, rec.t_s),
-                    rec.config.alpha.to_degrees(),
-                )
-            });
-            chart
-                .draw_series(LineSeries::new(pts, rs))?
-                .label(&s[k])
-                .legend(legend_line(rs));
-            k += 1;
-            if let (true, Some(rec)) = (run.status.failed(), run.records.last()) {
-                let p = (
-                    path_distance_at(self.ctx.reference, rec.t_s),
-                    rec.config.alpha.to_degrees(),
-                );
-                chart.draw_series(std::iter::once(Cross::new(
-                    p,
-                    8,
-                    line(RGBColor(255, 51, 51), 3),
-                )))?;
-            }
-        }
-        if let Some((b, bi)) = self.base {
-            let bs = line(RGBColor(255, 255, 255), 2);
-            keys.push(Key::Line(line(RGBColor(150, 150, 150), 2)));
-            let pts = bi.iter().map(|&i| {
-                let rec = &b.records[i];
-                (
-                    path_distance_at(self.ctx.reference, rec.t_s),
-                    rec.config.alpha.to_degrees(),
-                )
-            });
-            chart
-                .draw_series(DashedLineSeries::new(pts, 6, 4, bs))?
-                .label(&s[k])
-                .legend(legend_line(bs));
-            if let (true, Some(rec)) = (b.status.failed(), b.records.last()) {
-                let p = (
-                    path_distance_at(self.ctx.reference, rec.t_s),
-                    rec.config.alpha.to_degrees(),
-                );
-                chart.draw_series(std::iter::once(Cross::new(
-                    p,
-                    8,
-                    line(RGBColor(255, 255, 255), 3),
-                )))?;
-            }
+        if let Some(t) = &self.base {
+            Self::draw_baseline(&mut chart, t, &s[k], &mut keys)?;
         }
         let items: Vec<(Key, String)> = keys.into_iter().zip(self.series()).collect();
         legend_strip(&strip, &items, 2)?;

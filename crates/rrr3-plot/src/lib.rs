@@ -1,14 +1,24 @@
 #![doc = include_str!("../README.md")]
 //! ## The API
 //!
-//! Built on `rrr3-geometry` (the platform), `rrr3-control` (the reference path), `rrr3-analysis`
-//! (the maps of S it draws) and `rrr3-sim` (run records, stop reasons, scenario files).
+//! Built on `rrr3-geometry` (the platform and its legs), `rrr3-analysis` (the types of the
+//! maps it draws) and `rrr3-sim` (run records, stop reasons, scenario files).
 //!
-//! - Run figures ([`write_run_figures`], [`RunContext`], [`RunFigureOptions`], [`Snapshots`]).
-//! - Atlas figures: [`write_atlas_xy`], [`write_atlas_modes`], [`write_atlas_path`] and
-//!   [`write_corridor_figure`], from `rrr3_analysis::atlas_grid`, `rrr3_analysis::contours`,
-//!   `rrr3_analysis::path_alpha_map` and `rrr3_analysis::corridor`.
-//! - The animation ([`write_animation`], [`AnimationOptions`]).
+//! Plot never computes a map: it draws what analysis computed. Every grid of S, every S = 0
+//! curve, the path and each record's distance along it come in finished, as
+//! `rrr3-analysis` values; what this crate decides is which records a figure shows and the
+//! shape of its plotting area, and it says so in a spec for the analysis layer to compute:
+//!
+//! - Run figures ([`write_run_figures`], [`RunContext`], [`RunFigureOptions`], [`Snapshots`])
+//!   over the [`RunMaps`] that `rrr3_analysis::run_maps` computes from
+//!   [`RunFigureOptions::map_spec`].
+//! - Atlas figures: [`write_atlas_xy`] of a [`SnapshotMap`] (`rrr3_analysis::snapshot_map`
+//!   over a region of shape [`ATLAS_XY_ASPECT`]), [`write_atlas_modes`] of the eight
+//!   (`rrr3_analysis::mode_maps`, [`ATLAS_MODES_ASPECT`]), [`write_atlas_path`] and
+//!   [`write_corridor_figure`] of a [`PathMapDegrees`] (`rrr3_analysis::path_map_degrees` of
+//!   [`atlas_path_map_spec`] or [`corridor_map_spec`]), a run on them as a [`PathTrace`].
+//! - The animation ([`write_animation`], [`AnimationOptions`]), each frame's background from
+//!   a [`FrameBackground`] callback (normally `rrr3_analysis::snapshot_map`).
 //! - The success matrix of a controller study ([`write_success_matrix`]).
 //!
 //! Runs come in as [`RunData`], from memory or from a `timeseries.csv`. Errors are [`PlotError`].
@@ -23,16 +33,26 @@ mod font;
 mod raster;
 mod render;
 
-pub use animate::{AnimationInfo, AnimationOptions, write_animation};
+pub use animate::{
+    ANIMATION_PATH_SAMPLES, AnimationInfo, AnimationOptions, FrameBackground, write_animation,
+};
 pub use atlas_fig::{
-    AtlasOptions, write_atlas_modes, write_atlas_path, write_atlas_xy, write_corridor_figure,
+    ATLAS_MODES_ASPECT, ATLAS_XY_ASPECT, PathTrace, atlas_path_map_spec, corridor_map_spec,
+    write_atlas_modes, write_atlas_path, write_atlas_xy, write_corridor_figure,
 };
 pub use data::{READ_DIR_MAX_RECORDS, RunData, RunStatus};
 pub use error::PlotError;
-pub use figures::{PAPER_SNAPSHOTS, RunContext, RunFigureOptions, Snapshots, write_run_figures};
+pub use figures::{
+    PAPER_SNAPSHOTS, PATH_SAMPLES, RunContext, RunFigureOptions, SNAPSHOT_ASPECT, Snapshots,
+    write_run_figures,
+};
 pub use render::{FigureFile, Formats};
-/// The region type of [`AtlasOptions::region`].
-pub use rrr3_analysis::Region;
+/// The analysis layer's types in this crate's signatures (the maps it draws and the specs it
+/// asks them by).
+pub use rrr3_analysis::{
+    AnalysisError, CorridorGrid, PathMapDegrees, PathMapSpec, Region, RunMapSpec, RunMaps,
+    SnapshotMap,
+};
 
 mod matrix;
 pub use matrix::{CellOutcome, ColumnGroup, SuccessMatrix, write_success_matrix};

@@ -3,11 +3,15 @@
 
 use std::path::PathBuf;
 
-use rrr3_analysis::{AnalysisError, Region};
+use rrr3_analysis::{
+    Region, RunMaps, SnapshotMap, mode_maps, path_distances_at, path_map_degrees, path_polyline,
+    run_maps, snapshot_map,
+};
 use rrr3_geometry::Manipulator;
 use rrr3_plot::{
-    AnimationOptions, AtlasOptions, FigureFile, Formats, PlotError, RunContext, RunData,
-    RunFigureOptions, RunStatus, Snapshots, write_animation, write_atlas_modes, write_atlas_path,
+    ANIMATION_PATH_SAMPLES, ATLAS_MODES_ASPECT, ATLAS_XY_ASPECT, AnimationOptions, FigureFile,
+    Formats, PATH_SAMPLES, PathTrace, PlotError, RunContext, RunData, RunFigureOptions, RunStatus,
+    Snapshots, atlas_path_map_spec, write_animation, write_atlas_modes, write_atlas_path,
     write_atlas_xy, write_run_figures,
 };
 use rrr3_sim::{ControllerKind, Scenario};
@@ -88,10 +92,30 @@ fn ctx<'a>(sc: &'a Scenario, p: &'a Parts) -> RunContext<'a> {
         run_label: "with avoidance",
         manipulator: &p.m,
         mode: sc.working_mode().unwrap(),
-        reference: &p.reference,
         alpha0_rad: sc.start.alpha_rad,
         duration_s: sc.run.duration_s,
     }
+}
+
+/// The maps of the run figures, as the CLI computes them: the plot layer's spec, the
+/// analysis layer's maps.
+fn maps_of(
+    c: &RunContext<'_>,
+    p: &Parts,
+    run: &RunData,
+    base: Option<&RunData>,
+    opts: &RunFigureOptions,
+) -> RunMaps {
+    let spec = opts.map_spec(c, run, base).unwrap();
+    run_maps(c.manipulator, c.mode, &p.reference, &spec).unwrap()
+}
+
+/// An animation frame's background, as the CLI computes it.
+fn background(
+    c: &RunContext<'_>,
+) -> impl FnMut(f64, Region, usize) -> Result<SnapshotMap, rrr3_analysis::AnalysisError> {
+    let (m, mode) = (c.manipulator.clone(), c.mode);
+    move |alpha, view, n| snapshot_map(&m, mode, alpha, view, n)
 }
 
 fn by_name<'a>(figs: &'a [FigureFile], name: &str) -> &'a FigureFile {
@@ -146,7 +170,9 @@ fn paper_run_figures_are_written_with_their_series_and_the_baseline_says_it_fail
     let p = parts(&sc);
     let c = ctx(&sc, &p);
     let dir = scratch("paper");
-    let figs = write_run_figures(&dir, &c, &run, Some(&base), &RunFigureOptions::paper()).unwrap();
+    let opts = RunFigureOptions::paper();
+    let maps = maps_of(&c, &p, &run, Some(&base), &opts);
+    let figs = write_run_figures(&dir, &c, &run, Some(&base), &maps, &opts).unwrap();
     // figs. 4-8, six contour snapshots (fig. 2 and the paper's five), the path map
     assert_eq!(figs.len(), 5 + 6 + 1);
     for f in &figs {
@@ -196,7 +222,8 @@ fn paper_run_figures_are_written_with_their_series_and_the_baseline_says_it_fail
         snapshots: Snapshots::Times(vec![0.5, 10.0]),
         ..RunFigureOptions::paper()
     };
-    let bfigs = write_run_figures(&bdir, &c, &base, None, &opts).unwrap();
+    let bmaps = maps_of(&c, &p, &base, None, &opts);
+    let bfigs = write_run_figures(&bdir, &c, &base, None, &bmaps, &opts).unwrap();
     assert_eq!(bfigs.len(), 5 + 2 + 1);
     for f in &bfigs {
         let svg = check_files(f);
@@ -207,6 +234,19 @@ fn paper_run_figures_are_written_with_their_series_and_the_baseline_says_it_fail
         by_name(&bfigs, "contours_t10.000s").png.is_some(),
         "a snapshot past the end shows the last record"
     );
+    // Maps of another spec are refused, not drawn under the wrong titles.
+    assert!(matches!(
+        write_run_figures(&bdir, &c, &base, None, &maps, &opts),
+        Err(PlotError::MapsDoNotMatch { .. })
+    ));
+    let bad = RunFigureOptions {
+        snapshots: Snapshots::Times(vec![f64::NAN]),
+        ..opts
+    };
+    assert!(matches!(
+        bad.map_spec(&c, &base, None),
+        Err(PlotError::OutOfRange { .. })
+    ));
 }
 
 #[test]
@@ -222,7 +262,9 @@ fn an_empty_failed_run_still_renders_and_says_so() {
         },
     };
     let dir = scratch("empty");
-    let figs = write_run_figures(&dir, &c, &run, None, &RunFigureOptions::paper()).unwrap();
+    let opts = RunFigureOptions::paper();
+    let maps = maps_of(&c, &p, &run, None, &opts);
+    let figs = write_run_figures(&dir, &c, &run, None, &maps, &opts).unwrap();
     assert_eq!(
         figs.len(),
         5 + 1 + 1,
@@ -235,15 +277,18 @@ fn an_empty_failed_run_still_renders_and_says_so() {
     let svg = std::fs::read_to_string(by_name(&figs, "fig06_alpha").svg.as_ref().unwrap()).unwrap();
     assert!(svg.contains("no records"));
     let gif = dir.join("a.gif");
+    let path = path_polyline(&p.reference, ANIMATION_PATH_SAMPLES);
     let info = write_animation(
         &gif,
         &c,
         &run,
+        &path,
         &AnimationOptions {
             size_px: 120,
             frames: 4,
             ..AnimationOptions::readme()
         },
+        &mut background(&c),
     )
     .unwrap();
     assert_eq!(info.frames, 1);
@@ -256,34 +301,39 @@ fn atlas_figures_and_a_small_animation_are_valid_files() {
     let p = parts(&sc);
     let c = ctx(&sc, &p);
     let dir = scratch("atlas");
-    let opts = AtlasOptions {
-        alpha_rad: 0.3,
-        resolution: 60,
-        region: None,
-        formats: Formats::BOTH,
-    };
-    let xy = write_atlas_xy(&dir, &c, &opts).unwrap();
+    let region = Region::workspace(&p.m);
+    let line = path_polyline(&p.reference, PATH_SAMPLES);
+    let map = snapshot_map(&p.m, c.mode, 0.3, region.with_aspect(ATLAS_XY_ASPECT), 60).unwrap();
+    let xy = write_atlas_xy(&dir, &c, &map, &line, Formats::BOTH).unwrap();
     check_files(&xy);
     assert_eq!(xy.series.len(), 3);
-    let modes = write_atlas_modes(&dir, &c, &opts).unwrap();
+    assert_eq!(xy.name, "atlas_xy_17.2deg_pmp");
+    let maps = mode_maps(&p.m, 0.3, region.with_aspect(ATLAS_MODES_ASPECT), 60).unwrap();
+    let modes = write_atlas_modes(&dir, &c, &maps, &line, Formats::BOTH).unwrap();
     check_files(&modes);
     assert_eq!(modes.series.len(), 8);
+    assert!(matches!(
+        write_atlas_modes(&dir, &c, &[], &line, Formats::BOTH),
+        Err(PlotError::OutOfRange { .. })
+    ));
     let run = RunData::from_run(&sc.build(std::path::Path::new(".")).unwrap().run());
-    let path = write_atlas_path(&dir, &c, Some(&run), None, 50, Formats::PNG).unwrap();
+    let spec = atlas_path_map_spec(Some(&run), None, 50);
+    let pmap = path_map_degrees(&p.m, c.mode, &p.reference, &spec).unwrap();
+    let distance_m = path_distances_at(&p.reference, run.records.iter().map(|r| r.t_s));
+    let trace = PathTrace {
+        run: &run,
+        distance_m: &distance_m,
+    };
+    let path = write_atlas_path(&dir, &c, &pmap, Some(trace), None, Formats::PNG).unwrap();
     assert!(path.svg.is_none());
     assert_eq!(png_size(path.png.as_ref().unwrap()), path.size_px);
-    let bad = AtlasOptions {
-        region: Some(Region {
-            x_min: 0.0,
-            x_max: 0.0,
-            y_min: 0.0,
-            y_max: 1.0,
-        }),
-        ..opts
+    let short = PathTrace {
+        run: &run,
+        distance_m: &distance_m[1..],
     };
     assert!(matches!(
-        write_atlas_xy(&dir, &c, &bad),
-        Err(PlotError::Analysis(AnalysisError::EmptyRegion { .. }))
+        write_atlas_path(&dir, &c, &pmap, Some(short), None, Formats::PNG),
+        Err(PlotError::MapsDoNotMatch { .. })
     ));
 
     let gif = dir.join("run.gif");
@@ -293,7 +343,7 @@ fn atlas_figures_and_a_small_animation_are_valid_files() {
         frame_delay_cs: 5,
         contour_resolution: 40,
     };
-    let info = write_animation(&gif, &c, &run, &o).unwrap();
+    let info = write_animation(&gif, &c, &run, &line, &o, &mut background(&c)).unwrap();
     let b = std::fs::read(&gif).unwrap();
     assert_eq!(&b[..6], b"GIF89a");
     assert_eq!(u16::from_le_bytes([b[6], b[7]]), 160);
@@ -302,7 +352,7 @@ fn atlas_figures_and_a_small_animation_are_valid_files() {
     assert_eq!(info.bytes, b.len() as u64);
     let bad = AnimationOptions { frames: 0, ..o };
     assert!(matches!(
-        write_animation(&gif, &c, &run, &bad),
+        write_animation(&gif, &c, &run, &line, &bad, &mut background(&c)),
         Err(PlotError::OutOfRange { .. })
     ));
 }

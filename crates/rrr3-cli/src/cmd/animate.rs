@@ -4,7 +4,8 @@ use std::path::PathBuf;
 
 use crate::cmd::run::*;
 use anyhow::Result;
-use rrr3_plot::{AnimationOptions, RunData, write_animation};
+use rrr3_analysis::{path_polyline, snapshot_map};
+use rrr3_plot::{ANIMATION_PATH_SAMPLES, AnimationOptions, RunData, write_animation};
 use rrr3_sim::Scenario;
 
 use crate::common::*;
@@ -64,7 +65,11 @@ pub(crate) fn cmd_animate(a: &AnimateArgs) -> Result<()> {
         (None, Some(dir)) => dir.join("animation.gif"),
         (None, None) => PathBuf::from("rrr3-animation.gif"),
     };
-    let info = write_animation(&out, &ctx, &run, &opts)?;
+    // The analysis layer computes each frame's background as the frame is drawn.
+    let path = path_polyline(&parts.reference, ANIMATION_PATH_SAMPLES);
+    let (m, mode) = (&parts.manipulator, parts.mode);
+    let mut background = |alpha, view, n| snapshot_map(m, mode, alpha, view, n);
+    let info = write_animation(&out, &ctx, &run, &path, &opts, &mut background)?;
     eprintln!(
         "rrr3: wrote {} ({} frames of {}x{} px, {:.2} MB){}",
         out.display(),

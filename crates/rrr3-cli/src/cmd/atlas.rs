@@ -5,10 +5,14 @@ use std::path::PathBuf;
 use crate::cmd::run::*;
 use anyhow::{Context, Result, bail};
 use clap::ValueEnum;
-use rrr3_analysis::{MAX_RESOLUTION, Region};
+use rrr3_analysis::{
+    MAX_RESOLUTION, Region, mode_maps, path_distances_at, path_map_degrees, path_polyline,
+    snapshot_map,
+};
 use rrr3_geometry::WorkingMode;
 use rrr3_plot::{
-    AtlasOptions, Formats, RunData, write_atlas_modes, write_atlas_path, write_atlas_xy,
+    ATLAS_MODES_ASPECT, ATLAS_XY_ASPECT, Formats, PATH_SAMPLES, PathTrace, RunData,
+    atlas_path_map_spec, write_atlas_modes, write_atlas_path, write_atlas_xy,
 };
 
 use crate::common::*;
@@ -114,22 +118,21 @@ pub(crate) fn cmd_atlas(a: &AtlasArgs) -> Result<()> {
     };
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("creating output directory {}", a.out.display()))?;
-    let opts = AtlasOptions {
-        alpha_rad: alpha,
-        resolution: a.resolution,
-        region,
-        formats,
-    };
+    // The analysis layer computes each map over the shape of its figure's plotting area;
+    // the figures draw them.
+    let (m, mode) = (&parts.manipulator, parts.mode);
+    let region = region.unwrap_or_else(|| Region::workspace(m));
+    let path = path_polyline(&parts.reference, PATH_SAMPLES);
     let mut written = Vec::new();
     if what.contains(&AtlasWhat::Xy) {
-        written.push(write_atlas_xy(&a.out, &ctx, &opts)?);
+        let r = region.with_aspect(ATLAS_XY_ASPECT);
+        let map = snapshot_map(m, mode, alpha, r, a.resolution)?;
+        written.push(write_atlas_xy(&a.out, &ctx, &map, &path, formats)?);
     }
     if what.contains(&AtlasWhat::Modes) {
-        let o = AtlasOptions {
-            resolution: a.resolution.min(200),
-            ..opts
-        };
-        written.push(write_atlas_modes(&a.out, &ctx, &o)?);
+        let r = region.with_aspect(ATLAS_MODES_ASPECT);
+        let maps = mode_maps(m, alpha, r, a.resolution.min(200))?;
+        written.push(write_atlas_modes(&a.out, &ctx, &maps, &path, formats)?);
     }
     if what.contains(&AtlasWhat::Path) {
         let run = if a.no_run {
@@ -140,14 +143,16 @@ pub(crate) fn cmd_atlas(a: &AtlasArgs) -> Result<()> {
             let sim = sc.build(&base)?;
             Some(run_for_figure(&sim))
         };
-        written.push(write_atlas_path(
-            &a.out,
-            &ctx,
-            run.as_ref(),
-            None,
-            a.resolution.min(360),
-            formats,
-        )?);
+        let spec = atlas_path_map_spec(run.as_ref(), None, a.resolution.min(360));
+        let map = path_map_degrees(m, mode, &parts.reference, &spec)?;
+        let distances = run
+            .as_ref()
+            .map(|r| path_distances_at(&parts.reference, r.records.iter().map(|x| x.t_s)));
+        let trace = run
+            .as_ref()
+            .zip(distances.as_deref())
+            .map(|(run, distance_m)| PathTrace { run, distance_m });
+        written.push(write_atlas_path(&a.out, &ctx, &map, trace, None, formats)?);
     }
     for f in &written {
         for p in f.svg.iter().chain(f.png.iter()) {

@@ -210,7 +210,10 @@ pub(crate) fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
             snapshots,
             ..RunFigureOptions::paper()
         };
-        let figs = write_run_figures(&a.out, &ctx, &data, baseline.as_ref(), &opts)?;
+        // The analysis layer computes the maps the figures draw.
+        let spec = opts.map_spec(&ctx, &data, baseline.as_ref())?;
+        let maps = rrr3_analysis::run_maps(ctx.manipulator, ctx.mode, &sim.reference, &spec)?;
+        let figs = write_run_figures(&a.out, &ctx, &data, baseline.as_ref(), &maps, &opts)?;
         eprintln!(
             "rrr3: wrote {} figures (SVG and PNG) into {} in {:.2} s",
             figs.len(),
@@ -319,7 +322,7 @@ pub(crate) fn sim_context<'a>(
     sim: &'a Simulation,
     label: &'a str,
 ) -> RunContext<'a> {
-    run_context(sc, label, sim.model.manipulator(), sim.mode, &sim.reference)
+    run_context(sc, label, sim.model.manipulator(), sim.mode)
 }
 
 pub(crate) fn print_summary(s: &Summary) {
