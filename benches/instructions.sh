@@ -51,9 +51,10 @@ fi
 
 if [[ "cli/run_per_step" == "$filter"* ]]; then
   cargo build --release -p rrr3-cli --quiet
+  rrr3="${CARGO_TARGET_DIR:-target}/release/rrr3"
   out=$(mktemp -d)
-  short=$(collected target/release/rrr3 run --no-plots --quiet --duration 0.1 --out "$out/a")
-  long=$(collected target/release/rrr3 run --no-plots --quiet --duration 0.3 --out "$out/b")
+  short=$(collected "$rrr3" run --no-plots --quiet --duration 0.1 --out "$out/a")
+  long=$(collected "$rrr3" run --no-plots --quiet --duration 0.3 --out "$out/b")
   rm -rf "$out"
   echo "cli/run_per_step $(( (long - short + 1000) / 2000 ))"
 fi
