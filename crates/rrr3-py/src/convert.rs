@@ -149,9 +149,10 @@ pub fn to_toml(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<toml::Value> {
     }
     // numpy integer scalars and other objects with __index__ / __float__
     if obj.hasattr("__index__")?
-        && let Ok(i) = obj.extract::<i64>() {
-            return Ok(toml::Value::Integer(i));
-        }
+        && let Ok(i) = obj.extract::<i64>()
+    {
+        return Ok(toml::Value::Integer(i));
+    }
     if let Ok(f) = obj.extract::<f64>() {
         return Ok(toml::Value::Float(f));
     }

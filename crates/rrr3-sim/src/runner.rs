@@ -955,30 +955,39 @@ impl Simulation {
             .breakpoints()
             .iter()
             .find(|&&b| b > t + 1e-9 * dt && b < t1 - 1e-9 * dt);
+        // The last inner stage and the step's end are at the same instant t1: they share
+        // the reference (computed if either runs the controller).
+        let end_ref = (held.is_none() || !matches!(end, Drive::Hold(_)))
+            .then(|| self.reference.at_side(t1, Side::Right));
+        let at_end = end_ref
+            .as_ref()
+            .map_or(Target::At(Side::Right), Target::Known);
         let (y1, evals) = match split {
             None => {
                 let y1 = self.rk4_step(
                     t,
                     dt,
+                    t1,
                     y,
                     &cur.deriv,
                     cur.hint(),
                     held,
-                    Side::Right,
+                    at_end,
                     &mut out.eval,
                 )?;
-                self.stage_into(t1, &y1, cur.hint(), end, !fresh_trig, Side::Right, out)?;
+                self.stage_into(t1, &y1, cur.hint(), end, !fresh_trig, at_end, out)?;
                 (y1, 4)
             }
             Some(&tb) => {
                 let ya = self.rk4_step(
                     t,
                     tb - t,
+                    tb,
                     y,
                     &cur.deriv,
                     cur.hint(),
                     held,
-                    Side::Left,
+                    Target::At(Side::Left),
                     &mut out.eval,
                 )?;
                 // Rare (once per breakpoint): the mid stage is a copy, then built in place.
@@ -989,20 +998,21 @@ impl Simulation {
                     cur.hint(),
                     Drive::of(held),
                     false,
-                    Side::Right,
+                    Target::At(Side::Right),
                     &mut mid,
                 )?;
                 let y1 = self.rk4_step(
                     tb,
                     t1 - tb,
+                    t1,
                     &ya,
                     &mid.deriv,
                     mid.hint(),
                     held,
-                    Side::Right,
+                    at_end,
                     &mut out.eval,
                 )?;
-                self.stage_into(t1, &y1, mid.hint(), end, !fresh_trig, Side::Right, out)?;
+                self.stage_into(t1, &y1, mid.hint(), end, !fresh_trig, at_end, out)?;
                 (y1, 8)
             }
         };
@@ -1029,19 +1039,22 @@ impl Simulation {
             .map(|parts| parts.deriv)
     }
 
-    /// One classical RK4 step of size `h` from `(t, y)` with `k1` known; `end_side` is the
-    /// side of the reference the last stage sees (`Left` when the step ends on a breakpoint).
+    /// One classical RK4 step of size `h` from `(t, y)` with `k1` known, ending at `t_end`
+    /// (the caller's end time, `t + h` up to rounding, so that the last stage and the step's
+    /// end see the same instant); `end_target` is the reference the last stage sees (from the
+    /// left when the step ends on a breakpoint, or already known).
     #[inline]
     #[allow(clippy::too_many_arguments, reason = "internal: one RK4 step's inputs")]
     fn rk4_step(
         &self,
         t: f64,
         h: f64,
+        t_end: f64,
         y: &State,
         k1: &State,
         q0: Hint<'_>,
         held: Option<&Held>,
-        end_side: Side,
+        end_target: Target<'_>,
         scratch: &mut StepEval,
     ) -> Result<State, StopReason> {
         // k2 and k3 share their time exactly, so under continuous control they share the
@@ -1055,14 +1068,7 @@ impl Simulation {
             .map_or(Target::At(Side::Right), Target::Known);
         let k2 = self.derivative(t_mid, &(y + k1 * (0.5 * h)), q0, held, mid, scratch)?;
         let k3 = self.derivative(t_mid, &(y + k2 * (0.5 * h)), q0, held, mid, scratch)?;
-        let k4 = self.derivative(
-            t + h,
-            &(y + k3 * h),
-            q0,
-            held,
-            Target::At(end_side),
-            scratch,
-        )?;
+        let k4 = self.derivative(t_end, &(y + k3 * h), q0, held, end_target, scratch)?;
         Ok(y + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0))
     }
 
@@ -1078,7 +1084,7 @@ impl Simulation {
         // Any value of the type will do as the space to build in: the hint's own evaluation
         // is at hand only as kinematics, so start from an empty stage of it.
         let mut out = Stage::empty(hint.plant);
-        self.stage_into(t, y, hint, drive, false, Side::Right, &mut out)?;
+        self.stage_into(t, y, hint, drive, false, Target::At(Side::Right), &mut out)?;
         Ok(out)
     }
 
@@ -1184,7 +1190,8 @@ impl Simulation {
     }
 
     /// A stage built in `out`; `incremental_trig` lets its FK rotate the hint's cosines and
-    /// sines instead of calling `sin_cos` (if [`RunSettings::branch`] allows it).
+    /// sines instead of calling `sin_cos` (if [`RunSettings::branch`] allows it); `target`
+    /// is where its controller takes the reference from.
     #[allow(clippy::too_many_arguments, reason = "internal: one stage's inputs")]
     #[inline(always)]
     fn stage_into(
@@ -1194,7 +1201,7 @@ impl Simulation {
         hint: Hint<'_>,
         drive: Drive<'_>,
         incremental_trig: bool,
-        side: Side,
+        target: Target<'_>,
         out: &mut Stage,
     ) -> Result<(), StopReason> {
         let parts = self.stage_core(
@@ -1204,7 +1211,7 @@ impl Simulation {
             drive,
             false,
             incremental_trig,
-            Target::At(side),
+            target,
             &mut out.eval,
         )?;
         out.ctrl = parts.ctrl;
@@ -1690,6 +1697,23 @@ impl Simulation {
                 Some(l) => Drive::Delayed(l.front()),
                 None => Drive::Control,
             };
+            // The new point: the controller samples there if due, and a step that ends on a
+            // breakpoint sees the reference from before it.
+            let at_sample = (t + hs) >= next_sample - 1e-12;
+            let new_side = if (t + hs) >= next_break - 1e-12 {
+                Side::Left
+            } else {
+                Side::Right
+            };
+            let new_drive = if at_sample {
+                at_sample_drive
+            } else {
+                Drive::of(hold)
+            };
+            // Stages 5 and 6 are both at t + hs (c = 1): seen from the same side, they share
+            // the reference (computed if either runs the controller).
+            let new_ref = (new_side == Side::Right && (hold.is_none() || at_sample))
+                .then(|| self.reference.at_side(t + C[6] * hs, Side::Right));
             let mut k: [State; 7] = [cur.deriv; 7];
             let mut failed: Option<StopReason> = None;
             for i in 1..7 {
@@ -1698,26 +1722,18 @@ impl Simulation {
                     yi += k[j] * (hs * A[i][j]);
                 }
                 let ti = t + C[i] * hs;
+                let target = match (&new_ref, i) {
+                    (Some(r), 5 | 6) => Target::Known(r),
+                    (_, 6) => Target::At(new_side),
+                    _ => Target::At(Side::Right),
+                };
                 // Inner stages rotate the step start's trig and keep their derivative only.
-                // The last stage is the new point: its trig is fresh, it is built in `next`,
-                // and the controller samples there if due.
+                // The last stage is the new point: its trig is fresh, it is built in `next`.
                 let done = if i < 6 {
-                    self.derivative(ti, &yi, q0, hold, Target::At(Side::Right), &mut next.eval)
+                    self.derivative(ti, &yi, q0, hold, target, &mut next.eval)
                         .map(|d| k[i] = d)
                 } else {
-                    let at_sample = (t + hs) >= next_sample - 1e-12;
-                    // A step that ends on a breakpoint sees the reference from before it.
-                    let side = if (t + hs) >= next_break - 1e-12 {
-                        Side::Left
-                    } else {
-                        Side::Right
-                    };
-                    let drive = if at_sample {
-                        at_sample_drive
-                    } else {
-                        Drive::of(hold)
-                    };
-                    self.stage_into(ti, &yi, q0, drive, false, side, next)
+                    self.stage_into(ti, &yi, q0, new_drive, false, target, next)
                         .map(|()| k[i] = next.deriv)
                 };
                 if let Err(stop) = done {
