@@ -1,6 +1,6 @@
 //! The 7-coordinate Lagrangian model (eqs. 16–21) and the reduced model (eq. 26).
 
-use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector4};
+use nalgebra::{Matrix2x3, Matrix3, RowVector3, SMatrix, SVector, Vector2, Vector3, Vector4};
 use rrr3_geometry::{
     BranchOptions, Configuration, FkInfo, Leg, Manipulator, PotentialScale, Trig,
     follow_branch_trig, follow_branch_with,
@@ -593,9 +593,7 @@ impl Model {
         scale: PotentialScale,
         opts: &BranchOptions,
     ) -> Result<StepEval, DynamicsError> {
-        check_state(theta, theta_dot)?;
-        let (config, trig, fk) =
-            follow_branch_with(&self.manip, prev.config(), prev.predictor(), theta, opts)?;
+        let (config, trig, fk) = self.follow_from(prev, theta, theta_dot, opts)?;
         let kin = Kinematics::with_trig(&self.manip, &config, trig, opts.s_threshold)?;
         Ok(self.finish(config, fk, kin, theta_dot, scale))
     }
@@ -617,14 +615,14 @@ impl Model {
         opts: &BranchOptions,
         out: &mut StepEval,
     ) -> Result<(), DynamicsError> {
-        check_state(theta, theta_dot)?;
-        let (config, trig, fk) =
-            follow_branch_with(&self.manip, prev.config(), prev.predictor(), theta, opts)?;
+        let (config, trig, fk) = self.follow_from(prev, theta, theta_dot, opts)?;
         out.vel
             .kin
             .set_with_trig(&self.manip, &config, &trig, opts.s_threshold)?;
         out.config = config;
         out.fk = fk;
+        // Written field by field where they live (as `velocity_parts` computes them for the
+        // by-value forms): a tuple assigned back costs the hot path a copy.
         let vel = &mut out.vel;
         let kin = &vel.kin;
         vel.rates = kin.rates(&self.manip, theta_dot);
@@ -632,6 +630,47 @@ impl Model {
         vel.dp_dtheta = kin.dp_dtheta(&self.manip, scale);
         out.reduced = self.reduced(kin, &vel.rates);
         Ok(())
+    }
+
+    /// Branch-following FK from an evaluated configuration, after the state check.
+    #[inline(always)]
+    fn follow_from(
+        &self,
+        prev: &Kinematics,
+        theta: &Vector3<f64>,
+        theta_dot: &Vector3<f64>,
+        opts: &BranchOptions,
+    ) -> Result<(Configuration, Trig, FkInfo), DynamicsError> {
+        check_state(theta, theta_dot)?;
+        Ok(follow_branch_with(
+            &self.manip,
+            prev.config(),
+            prev.predictor(),
+            theta,
+            opts,
+        )?)
+    }
+
+    /// What an evaluation computes from its factored kinematics: the rates, J1 and J̇1·θ̇,
+    /// ∂P/∂θ and the reduced model.
+    #[inline(always)]
+    fn velocity_parts(
+        &self,
+        kin: &Kinematics,
+        theta_dot: &Vector3<f64>,
+        scale: PotentialScale,
+    ) -> (
+        Rates,
+        Matrix2x3<f64>,
+        Vector2<f64>,
+        RowVector3<f64>,
+        Reduced,
+    ) {
+        let rates = kin.rates(&self.manip, theta_dot);
+        let (j1, j1_dot_theta_dot) = kin.point_task(&self.centroid, &rates);
+        let dp_dtheta = kin.dp_dtheta(&self.manip, scale);
+        let reduced = self.reduced(kin, &rates);
+        (rates, j1, j1_dot_theta_dot, dp_dtheta, reduced)
     }
 
     /// The velocity set and the reduced model at a solved configuration.
@@ -644,11 +683,9 @@ impl Model {
         theta_dot: &Vector3<f64>,
         scale: PotentialScale,
     ) -> StepEval {
-        // Built field by field so the ~0.7 kB Kinematics is moved once, not three times.
-        let rates = kin.rates(&self.manip, theta_dot);
-        let (j1, j1_dot_theta_dot) = kin.point_task(&self.centroid, &rates);
-        let dp_dtheta = kin.dp_dtheta(&self.manip, scale);
-        let reduced = self.reduced(&kin, &rates);
+        // Built field by field so the ~0.5 kB Kinematics is moved once, not three times.
+        let (rates, j1, j1_dot_theta_dot, dp_dtheta, reduced) =
+            self.velocity_parts(&kin, theta_dot, scale);
         let vel = VelocitySet {
             kin,
             rates,

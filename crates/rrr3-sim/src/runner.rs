@@ -583,6 +583,13 @@ pub struct Simulation {
 pub struct Stage {
     /// The plant's evaluation (its true configuration).
     eval: StepEval,
+    /// Everything else: the controller's output, what the actuators applied, the derivative.
+    parts: StageParts,
+}
+
+/// A stage's parts besides the plant's evaluation (which is built where it lives).
+#[derive(Debug, Clone)]
+struct StageParts {
     /// The controller's output being applied (before saturation).
     ctrl: ControlOutput,
     /// The controller's latest output (`ctrl` unless the actuators delay it).
@@ -596,18 +603,6 @@ pub struct Stage {
     /// plant's (sensor errors or another geometry): the hint of its next FK. Boxed, so that
     /// the ideal loop does not move it around with every stage (at the cost of one
     /// allocation per step when the estimate is apart).
-    est_kin: Option<Box<Kinematics>>,
-    deriv: State,
-    kinetic_energy_j: f64,
-}
-
-/// A stage's parts besides the plant's evaluation (which is built where it lives).
-struct StageParts {
-    ctrl: ControlOutput,
-    cmd: ControlOutput,
-    fresh: bool,
-    tau: Vector3<f64>,
-    saturated: [bool; 3],
     est_kin: Option<Box<Kinematics>>,
     deriv: State,
     kinetic_energy_j: f64,
@@ -634,28 +629,30 @@ impl Stage {
                 },
                 reduced: Reduced::new(Matrix3::identity(), Vector3::zeros(), kin.s()),
             },
-            ctrl: ControlOutput::default(),
-            cmd: ControlOutput::default(),
-            fresh: false,
-            tau: Vector3::zeros(),
-            saturated: [false; 3],
-            est_kin: None,
-            deriv: State::zeros(),
-            kinetic_energy_j: 0.0,
+            parts: StageParts {
+                ctrl: ControlOutput::default(),
+                cmd: ControlOutput::default(),
+                fresh: false,
+                tau: Vector3::zeros(),
+                saturated: [false; 3],
+                est_kin: None,
+                deriv: State::zeros(),
+                kinetic_energy_j: 0.0,
+            },
         }
     }
 
     fn hint(&self) -> Hint<'_> {
         Hint {
             plant: &self.eval.vel.kin,
-            est: self.est_kin.as_deref(),
+            est: self.parts.est_kin.as_deref(),
         }
     }
 
     fn held(&self) -> Held {
         Held {
-            out: self.ctrl,
-            cmd: self.cmd,
+            out: self.parts.ctrl,
+            cmd: self.parts.cmd,
         }
     }
 }
@@ -921,7 +918,7 @@ impl Simulation {
 
     /// The derivative `(θ̇, θ̈, τ·θ̇)` at a stage.
     pub fn derivative_of(stage: &Stage) -> &State {
-        &stage.deriv
+        &stage.parts.deriv
     }
 
     /// The RK4 step from `t` to `t1` of the run loop: `held` is the zero-order hold's output
@@ -969,7 +966,7 @@ impl Simulation {
                     dt,
                     t1,
                     y,
-                    &cur.deriv,
+                    &cur.parts.deriv,
                     cur.hint(),
                     held,
                     at_end,
@@ -984,7 +981,7 @@ impl Simulation {
                     tb - t,
                     tb,
                     y,
-                    &cur.deriv,
+                    &cur.parts.deriv,
                     cur.hint(),
                     held,
                     Target::At(Side::Left),
@@ -1006,7 +1003,7 @@ impl Simulation {
                     t1 - tb,
                     t1,
                     &ya,
-                    &mid.deriv,
+                    &mid.parts.deriv,
                     mid.hint(),
                     held,
                     at_end,
@@ -1116,7 +1113,7 @@ impl Simulation {
     /// The delay line of a run whose first stage is `first`, if the actuators delay.
     fn delay_line(&self, first: &Stage) -> Option<DelayLine> {
         let n = self.delay_samples();
-        (n > 0).then(|| DelayLine::new(n, first.cmd))
+        (n > 0).then(|| DelayLine::new(n, first.parts.cmd))
     }
 
     /// The controller at one instant: the measurement of the plant's `(θ, θ̇)`, the
@@ -1214,14 +1211,7 @@ impl Simulation {
             target,
             &mut out.eval,
         )?;
-        out.ctrl = parts.ctrl;
-        out.cmd = parts.cmd;
-        out.fresh = parts.fresh;
-        out.tau = parts.tau;
-        out.saturated = parts.saturated;
-        out.est_kin = parts.est_kin;
-        out.deriv = parts.deriv;
-        out.kinetic_energy_j = parts.kinetic_energy_j;
+        out.parts = parts;
         Ok(())
     }
 
@@ -1342,13 +1332,13 @@ impl Simulation {
             error_m: [pc[0] - rp.r[0], pc[1] - rp.r[1]],
             s: kin.s(),
             det_j_eta_phi: -m.det_scale() * kin.s(),
-            tau: st.tau,
-            tau_s: st.ctrl.tau_s,
-            tau_cmd: st.cmd.tau,
-            saturated: st.saturated,
-            error_est_m: [st.cmd.error[0], st.cmd.error[1]],
+            tau: st.parts.tau,
+            tau_s: st.parts.ctrl.tau_s,
+            tau_cmd: st.parts.cmd.tau,
+            saturated: st.parts.saturated,
+            error_est_m: [st.parts.cmd.error[0], st.parts.cmd.error[1]],
             loop_residual_m: rrr3_geometry::closure::eta(m, kin.trig()).amax(),
-            kinetic_energy_j: st.kinetic_energy_j,
+            kinetic_energy_j: st.parts.kinetic_energy_j,
             work_j: y[6],
         }
     }
@@ -1583,9 +1573,9 @@ impl Simulation {
                 && sample_now
             {
                 if let Some(l) = &mut line
-                    && next.fresh
+                    && next.parts.fresh
                 {
-                    l.advance(next.cmd);
+                    l.advance(next.parts.cmd);
                 }
                 held = Some(next.held());
                 while next_sample <= t1 + 1e-9 * dt {
@@ -1714,7 +1704,7 @@ impl Simulation {
             // the reference (computed if either runs the controller).
             let new_ref = (new_side == Side::Right && (hold.is_none() || at_sample))
                 .then(|| self.reference.at_side(t + C[6] * hs, Side::Right));
-            let mut k: [State; 7] = [cur.deriv; 7];
+            let mut k: [State; 7] = [cur.parts.deriv; 7];
             let mut failed: Option<StopReason> = None;
             for i in 1..7 {
                 let mut yi = y;
@@ -1734,7 +1724,7 @@ impl Simulation {
                         .map(|d| k[i] = d)
                 } else {
                     self.stage_into(ti, &yi, q0, new_drive, false, target, next)
-                        .map(|()| k[i] = next.deriv)
+                        .map(|()| k[i] = next.parts.deriv)
                 };
                 if let Err(stop) = done {
                     failed = Some(stop);
@@ -1779,9 +1769,9 @@ impl Simulation {
                     && t >= next_sample - 1e-12
                 {
                     if let Some(l) = &mut line
-                        && cur.fresh
+                        && cur.parts.fresh
                     {
-                        l.advance(cur.cmd);
+                        l.advance(cur.parts.cmd);
                     }
                     held = Some(cur.held());
                     while next_sample <= t + 1e-12 {
