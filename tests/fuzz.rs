@@ -17,6 +17,8 @@
 //!
 //! Runs are capped at [`RUN_S`] of simulated time (the base files say so already; a dropped
 //! `duration_s` would bring back the 2.5 s default), so that the 10⁴ cases take seconds.
+mod common;
+use common::outside_strings;
 
 use std::path::Path;
 
@@ -263,22 +265,6 @@ fn known_keys() -> Vec<String> {
     keys.sort();
     keys.dedup();
     keys
-}
-
-/// Text outside double-quoted strings (a scenario's name may say "nan").
-fn outside_strings(text: &str) -> String {
-    let mut out = String::new();
-    let (mut inside, mut escaped) = (false, false);
-    for c in text.chars() {
-        match (inside, escaped, c) {
-            (true, true, _) => escaped = false,
-            (true, false, '\\') => escaped = true,
-            (true, false, '"') | (false, _, '"') => inside = !inside,
-            (true, false, _) => {}
-            (false, _, c) => out.push(c),
-        }
-    }
-    out
 }
 
 /// No NaN, no infinity, no `null` (what serde_json writes for a non-finite number) outside

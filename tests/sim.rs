@@ -14,6 +14,8 @@
 //! # Tolerances
 //! Each bound is a named constant with its justification and the value measured when it was
 //! written (x86-64, test profile).
+mod common;
+use common::outside_strings;
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -153,22 +155,6 @@ fn read_csv(path: &Path) -> (String, Vec<Vec<f64>>) {
         })
         .collect();
     (header, rows)
-}
-
-/// `text` with every JSON string literal removed.
-fn outside_strings(text: &str) -> String {
-    let mut out = String::new();
-    let (mut inside, mut escaped) = (false, false);
-    for c in text.chars() {
-        match (inside, escaped, c) {
-            (true, true, _) => escaped = false,
-            (true, false, '\\') => escaped = true,
-            (true, false, '"') | (false, _, '"') => inside = !inside,
-            (true, false, _) => {}
-            (false, _, c) => out.push(c),
-        }
-    }
-    out
 }
 
 /// A run that stops at a singularity before the circle closes, and its files: everything up

@@ -160,3 +160,12 @@ pub(crate) fn run_context<'a>(
         duration_s: sc.run.duration_s,
     }
 }
+
+/// Each record's distance along the path of `reference`, for a figure's run trace (the
+/// distances a [`rrr3_plot::PathTrace`] borrows).
+pub(crate) fn run_distances(
+    reference: &Reference,
+    run: Option<&rrr3_plot::RunData>,
+) -> Option<Vec<f64>> {
+    run.map(|r| rrr3_analysis::path_distances_at(reference, r.records.iter().map(|x| x.t_s)))
+}

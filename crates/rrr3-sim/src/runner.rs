@@ -1687,22 +1687,18 @@ impl Simulation {
                 Some(l) => Drive::Delayed(l.front()),
                 None => Drive::Control,
             };
-            // The new point: the controller samples there if due, and a step that ends on a
-            // breakpoint sees the reference from before it.
-            let at_sample = (t + hs) >= next_sample - 1e-12;
+            // The new point's stage sees the step from its left: the held output (a control
+            // sample due there is taken after the step is accepted, so that the error
+            // estimate never sees the jump of the torque), and the reference from before a
+            // breakpoint.
             let new_side = if (t + hs) >= next_break - 1e-12 {
                 Side::Left
             } else {
                 Side::Right
             };
-            let new_drive = if at_sample {
-                at_sample_drive
-            } else {
-                Drive::of(hold)
-            };
-            // Stages 5 and 6 are both at t + hs (c = 1): seen from the same side, they share
-            // the reference (computed if either runs the controller).
-            let new_ref = (new_side == Side::Right && (hold.is_none() || at_sample))
+            // Stages 5 and 6 are both at t + hs (c = 1): seen from the same side under
+            // continuous control, they share the reference.
+            let new_ref = (new_side == Side::Right && hold.is_none())
                 .then(|| self.reference.at_side(t + C[6] * hs, Side::Right));
             let mut k: [State; 7] = [cur.parts.deriv; 7];
             let mut failed: Option<StopReason> = None;
@@ -1723,7 +1719,7 @@ impl Simulation {
                     self.derivative(ti, &yi, q0, hold, target, &mut next.eval)
                         .map(|d| k[i] = d)
                 } else {
-                    self.stage_into(ti, &yi, q0, new_drive, false, target, next)
+                    self.stage_into(ti, &yi, q0, Drive::of(hold), false, target, next)
                         .map(|()| k[i] = next.parts.deriv)
                 };
                 if let Err(stop) = done {
@@ -1768,6 +1764,13 @@ impl Simulation {
                 if let Some(p) = period
                     && t >= next_sample - 1e-12
                 {
+                    // The control sample at the new point: the controller runs there, and its
+                    // output drives the next step.
+                    match self.stage(t, &y, cur.hint(), at_sample_drive) {
+                        Ok(s) => *cur = s,
+                        Err(stop) => return Ok(stop),
+                    }
+                    counts.2 += 1;
                     if let Some(l) = &mut line
                         && cur.parts.fresh
                     {
@@ -1803,6 +1806,11 @@ impl Simulation {
             } else {
                 counts.1 += 1;
                 h = hs * factor;
+                // A clipped step was stretched to its limit: retry at most half of it, so
+                // that the stretch cannot give back the same rejected step for ever.
+                if clipped {
+                    h = h.min(0.5 * hs);
+                }
                 if h < h_min {
                     return Ok(StopReason::StepSizeTooSmall { t_s: t, h_s: h });
                 }

@@ -6,8 +6,7 @@ use crate::cmd::run::*;
 use anyhow::{Context, Result, bail};
 use clap::ValueEnum;
 use rrr3_analysis::{
-    MAX_RESOLUTION, Region, mode_maps, path_distances_at, path_map_degrees, path_polyline,
-    snapshot_map,
+    MAX_RESOLUTION, Region, mode_maps, path_map_degrees, path_polyline, snapshot_map,
 };
 use rrr3_geometry::WorkingMode;
 use rrr3_plot::{
@@ -145,9 +144,7 @@ pub(crate) fn cmd_atlas(a: &AtlasArgs) -> Result<()> {
         };
         let spec = atlas_path_map_spec(run.as_ref(), None, a.resolution.min(360));
         let map = path_map_degrees(m, mode, &parts.reference, &spec)?;
-        let distances = run
-            .as_ref()
-            .map(|r| path_distances_at(&parts.reference, r.records.iter().map(|x| x.t_s)));
+        let distances = run_distances(&parts.reference, run.as_ref());
         let trace = run
             .as_ref()
             .zip(distances.as_deref())

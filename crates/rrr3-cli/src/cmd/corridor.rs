@@ -7,12 +7,12 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result, bail};
 use rrr3_analysis::corridor::{Corridor, CorridorGrid};
-use rrr3_analysis::{path_distances_at, path_map_degrees};
+use rrr3_analysis::path_map_degrees;
 use rrr3_geometry::WorkingMode;
 use rrr3_plot::{Formats, PathTrace, RunData, corridor_map_spec, write_corridor_figure};
 use serde_json::json;
 
-use crate::common::{ScenarioParts, load_scenario};
+use crate::common::{ScenarioParts, load_scenario, run_distances};
 
 #[derive(clap::Args)]
 pub(crate) struct CorridorArgs {
@@ -197,9 +197,7 @@ pub(crate) fn cmd_corridor(a: &CorridorArgs) -> Result<ExitCode> {
         let parts = ScenarioParts::of(&sc, &base)?;
         let spec = corridor_map_spec(&c.coarse, run.as_ref());
         let map = path_map_degrees(&parts.manipulator, parts.mode, &parts.reference, &spec)?;
-        let distances = run
-            .as_ref()
-            .map(|r| path_distances_at(&parts.reference, r.records.iter().map(|x| x.t_s)));
+        let distances = run_distances(&parts.reference, run.as_ref());
         let trace = run
             .as_ref()
             .zip(distances.as_deref())
