@@ -421,7 +421,10 @@ fn the_paper_scenario_equals_the_layer_presets() {
     use rrr3::geometry::{ManipulatorSpec, WorkingMode};
     use rrr3::sim::RunSettings;
     let sc = Scenario::paper();
-    assert_eq!(sc.manipulator_spec(), ManipulatorSpec::paper());
+    assert_eq!(
+        sc.manipulator_spec().expect("valid"),
+        ManipulatorSpec::paper()
+    );
     assert_eq!(sc.working_mode().expect("valid"), WorkingMode::PAPER);
     assert_eq!(sc.settings(), RunSettings::paper());
     assert_eq!(

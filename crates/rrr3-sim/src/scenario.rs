@@ -49,11 +49,25 @@ pub struct Scenario {
 }
 
 /// The mechanism (`docs/model.md` §1.2). Defaults: the paper's manipulator with the equilateral base.
+///
+/// The base is given one of two ways: its three pivots (`base_m`), or an equilateral base of
+/// side `base_side_m` (b1, b2 along +x, b3 above them, as the paper's) whose centroid is at
+/// `base_centre_m`, by default the centroid of the path (the mean of 1,000 points equally
+/// spaced along it; a `csv` path needs `base_centre_m`). Giving both `base_m` and
+/// `base_side_m` is an error naming both; giving neither is the paper's base. See
+/// [`Scenario::base_pivots`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ManipulatorConfig {
-    /// Base pivots b1, b2, b3, metres.
-    pub base_m: [[f64; 2]; 3],
+    /// Base pivots b1, b2, b3, metres (`None` with `base_side_m`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_m: Option<[[f64; 2]; 3]>,
+    /// Side of an equilateral base, metres (instead of `base_m`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_side_m: Option<f64>,
+    /// Centroid of the equilateral base of `base_side_m`, metres; `None`: the path's centroid.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_centre_m: Option<[f64; 2]>,
     /// Platform side a, metres.
     pub platform_side_m: f64,
     /// Active link lengths l_i, metres.
@@ -711,7 +725,9 @@ impl Default for ManipulatorConfig {
     fn default() -> Self {
         let s = ManipulatorSpec::paper();
         Self {
-            base_m: s.base_m,
+            base_m: Some(s.base_m),
+            base_side_m: None,
+            base_centre_m: None,
             platform_side_m: s.platform_side_m,
             active_length_m: s.active_length_m,
             passive_length_m: s.passive_length_m,
@@ -919,6 +935,12 @@ impl Scenario {
             key: e.path().to_string(),
             message: e.inner().message().to_string(),
         })?;
+        let mut sc = sc;
+        let m = &mut sc.manipulator;
+        if m.base_m.is_none() && m.base_side_m.is_none() {
+            // Neither form of the base: the paper's, as for any other omitted key.
+            m.base_m = ManipulatorConfig::default().base_m;
+        }
         sc.validate()?;
         Ok(sc)
     }
@@ -952,10 +974,8 @@ impl Scenario {
     /// [`SimError::OutOfRange`].
     pub fn validate(&self) -> Result<(), SimError> {
         let m = &self.manipulator;
+        self.validate_base()?;
         for i in 0..3 {
-            for c in 0..2 {
-                finite(&format!("manipulator.base_m[{i}][{c}]"), m.base_m[i][c])?;
-            }
             positive(
                 &format!("manipulator.active_length_m[{i}]"),
                 m.active_length_m[i],
@@ -1254,7 +1274,7 @@ impl Scenario {
     /// [`SimError::Geometry`] if the changed mechanism is not valid.
     pub fn plant_manipulator(&self) -> Result<Option<Manipulator>, SimError> {
         let pl = &self.plant;
-        let mut spec = self.manipulator_spec();
+        let mut spec = self.manipulator_spec()?;
         let nominal = spec.clone();
         let (am, ai) = (
             pl.active_mass_scale.values(),
@@ -1285,6 +1305,109 @@ impl Scenario {
             return Ok(None);
         }
         Ok(Some(Manipulator::new(spec)?))
+    }
+
+    fn validate_base(&self) -> Result<(), SimError> {
+        let m = &self.manipulator;
+        match (m.base_m, m.base_side_m) {
+            (Some(_), Some(b)) => {
+                return Err(range_err(
+                    "manipulator.base_side_m",
+                    b,
+                    "not together with manipulator.base_m: give one of manipulator.base_m \
+                     (the three pivots) and manipulator.base_side_m (an equilateral base)",
+                ));
+            }
+            (None, None) => {
+                return Err(range_err(
+                    "manipulator.base_m",
+                    "nothing",
+                    "the three pivots, or manipulator.base_side_m for an equilateral base",
+                ));
+            }
+            (Some(base), None) => {
+                for (i, p) in base.iter().enumerate() {
+                    for (c, v) in p.iter().enumerate() {
+                        finite(&format!("manipulator.base_m[{i}][{c}]"), *v)?;
+                    }
+                }
+                if let Some(c) = m.base_centre_m {
+                    return Err(range_err(
+                        "manipulator.base_centre_m",
+                        format!("[{}, {}]", c[0], c[1]),
+                        "only with manipulator.base_side_m (base_m places the pivots itself)",
+                    ));
+                }
+            }
+            (None, Some(b)) => {
+                positive("manipulator.base_side_m", b)?;
+                match m.base_centre_m {
+                    Some(c) => {
+                        finite("manipulator.base_centre_m[0]", c[0])?;
+                        finite("manipulator.base_centre_m[1]", c[1])?;
+                    }
+                    None if self.path.shape.kind() == PathKind::Csv => {
+                        return Err(range_err(
+                            "manipulator.base_centre_m",
+                            "nothing",
+                            "required with manipulator.base_side_m on a csv path (the default, \
+                             the path's centroid, is taken only from a path given by its keys)",
+                        ));
+                    }
+                    None => {}
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The base pivots b1, b2, b3, metres: `manipulator.base_m`, or the equilateral base of
+    /// side `manipulator.base_side_m` centred at `manipulator.base_centre_m` (by default the
+    /// path's centroid: the mean of 1,000 points equally spaced along the path).
+    ///
+    /// ```
+    /// let sc = rrr3_sim::Scenario::from_toml("[manipulator]\nbase_side_m = 0.54\n")?;
+    /// let b = sc.base_pivots()?;
+    /// let side = (b[1][0] - b[0][0]).hypot(b[1][1] - b[0][1]);
+    /// assert!((side - 0.54).abs() < 1e-12);
+    /// // The paper's circle is centred on (0.3, 0.2): so is the base.
+    /// let c = [(b[0][0] + b[1][0] + b[2][0]) / 3.0, (b[0][1] + b[1][1] + b[2][1]) / 3.0];
+    /// assert!((c[0] - 0.3).abs() < 1e-9 && (c[1] - 0.2).abs() < 1e-9);
+    /// # Ok::<(), rrr3_sim::SimError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// The range checks of the base ([`SimError::OutOfRange`]), and a bad path when the
+    /// centre is the path's centroid.
+    pub fn base_pivots(&self) -> Result<[[f64; 2]; 3], SimError> {
+        self.validate_base()?;
+        let m = &self.manipulator;
+        if let Some(base) = m.base_m {
+            return Ok(base);
+        }
+        let b = m.base_side_m.unwrap_or(0.0);
+        let c = match m.base_centre_m {
+            Some(c) => c,
+            None => self.path_centroid()?,
+        };
+        let (h, d) = (b / 3f64.sqrt(), 0.5 * b / 3f64.sqrt());
+        Ok([
+            [c[0] - 0.5 * b, c[1] - d],
+            [c[0] + 0.5 * b, c[1] - d],
+            [c[0], c[1] + h],
+        ])
+    }
+
+    /// The path's centroid: the mean of the midpoints of 999 equal pieces of the path.
+    fn path_centroid(&self) -> Result<[f64; 2], SimError> {
+        let pts = rrr3_analysis::path::path_points_uniform(&self.reference(Path::new("."))?, 1000);
+        let n = (pts.len() - 1) as f64;
+        let (mut x, mut y) = (0.0, 0.0);
+        for w in pts.windows(2) {
+            x += 0.5 * (w[0].xy[0] + w[1].xy[0]);
+            y += 0.5 * (w[0].xy[1] + w[1].xy[1]);
+        }
+        Ok([x / n, y / n])
     }
 
     fn validate_path(&self) -> Result<(), SimError> {
@@ -1364,14 +1487,17 @@ impl Scenario {
 
     /// The scenario's mechanism as a (not yet validated) specification; see
     /// [`Scenario::manipulator`] for the validated one.
-    pub fn manipulator_spec(&self) -> ManipulatorSpec {
+    ///
+    /// # Errors
+    /// Those of [`Scenario::base_pivots`].
+    pub fn manipulator_spec(&self) -> Result<ManipulatorSpec, SimError> {
         let m = &self.manipulator;
         let body = |mass: f64, inertia: f64| Body {
             mass_kg: mass,
             inertia_kg_m2: inertia,
         };
-        ManipulatorSpec {
-            base_m: m.base_m,
+        Ok(ManipulatorSpec {
+            base_m: self.base_pivots()?,
             platform_side_m: m.platform_side_m,
             active_length_m: m.active_length_m,
             passive_length_m: m.passive_length_m,
@@ -1382,7 +1508,7 @@ impl Scenario {
                 body(m.passive_mass_kg[i], m.passive_inertia_kg_m2[i])
             }),
             platform_body: body(m.platform_mass_kg, m.platform_inertia_kg_m2),
-        }
+        })
     }
 
     /// The validated manipulator.
@@ -1390,7 +1516,7 @@ impl Scenario {
     /// # Errors
     /// [`SimError::Geometry`].
     pub fn manipulator(&self) -> Result<Manipulator, SimError> {
-        Ok(Manipulator::new(self.manipulator_spec())?)
+        Ok(Manipulator::new(self.manipulator_spec()?)?)
     }
 
     /// The working mode (parsed with the file: a bad mode is a [`SimError::Parse`] at
@@ -1685,3 +1811,86 @@ mod working_mode_text {
 /// The paper's scenario as a commented TOML file (what `rrr3 init` writes). Parsing it gives
 /// [`Scenario::paper`] exactly (tested).
 pub const PAPER_TEMPLATE: &str = include_str!("paper_scenario.toml");
+
+#[cfg(test)]
+mod base_tests {
+    use super::*;
+
+    #[test]
+    fn the_paper_base_is_unchanged_whether_given_or_omitted() {
+        let given = Scenario::from_toml(PAPER_TEMPLATE).unwrap();
+        let omitted = Scenario::from_toml("").unwrap();
+        assert_eq!(given, Scenario::paper());
+        assert_eq!(omitted, Scenario::paper());
+        assert_eq!(
+            Scenario::paper().base_pivots().unwrap(),
+            ManipulatorSpec::paper().base_m
+        );
+    }
+
+    #[test]
+    fn base_m_and_base_side_m_together_is_an_error_naming_both() {
+        let text =
+            "[manipulator]\nbase_m = [[0.0, 0.0], [0.54, 0.0], [0.27, 0.46]]\nbase_side_m = 0.5\n";
+        let e = Scenario::from_toml(text).unwrap_err().to_string();
+        assert!(
+            e.contains("manipulator.base_m") && e.contains("manipulator.base_side_m"),
+            "{e}"
+        );
+        let e = Scenario::paper()
+            .with_set("manipulator.base_side_m", toml::Value::Float(0.5))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("manipulator.base_m") && e.contains("manipulator.base_side_m"),
+            "{e}"
+        );
+        let e = Scenario::paper()
+            .with_set(
+                "manipulator.base_centre_m",
+                toml::Value::try_from([0.3, 0.2]).unwrap(),
+            )
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("manipulator.base_centre_m"), "{e}");
+        for (text, key) in [
+            (
+                "[manipulator]\nbase_side_m = -0.5\n",
+                "manipulator.base_side_m",
+            ),
+            (
+                "[manipulator]\nbase_side_m = 0.5\n[path]\nkind = \"csv\"\nfile = \"p.csv\"\n",
+                "manipulator.base_centre_m",
+            ),
+        ] {
+            let e = Scenario::from_toml(text).unwrap_err().to_string();
+            assert!(e.contains(key), "{text}: {e}");
+        }
+    }
+
+    #[test]
+    fn an_equilateral_base_is_centred_where_asked_and_round_trips() {
+        let text = "[manipulator]\nbase_side_m = 0.6\nbase_centre_m = [0.25, 0.1]\n";
+        let sc = Scenario::from_toml(text).unwrap();
+        let b = sc.base_pivots().unwrap();
+        let d = |i: usize, j: usize| (b[i][0] - b[j][0]).hypot(b[i][1] - b[j][1]);
+        for (i, j) in [(0, 1), (1, 2), (2, 0)] {
+            assert!((d(i, j) - 0.6).abs() < 1e-12, "side {i}{j}: {}", d(i, j));
+        }
+        let c = [0, 1].map(|k| (b[0][k] + b[1][k] + b[2][k]) / 3.0);
+        assert!((c[0] - 0.25).abs() < 1e-12 && (c[1] - 0.1).abs() < 1e-12);
+        // Ordered as the paper's: b1 → b2 along +x, b3 above.
+        assert!(b[1][0] > b[0][0] && b[0][1] == b[1][1] && b[2][1] > b[0][1]);
+        let again = Scenario::from_toml(&sc.to_toml().unwrap()).unwrap();
+        assert_eq!(again, sc);
+        assert_eq!(again.manipulator.base_m, None);
+        // The default centre: the path's centroid (a line's midpoint).
+        let text = "[manipulator]\nbase_side_m = 0.6\n[path]\nkind = \"line\"\nfrom_m = [0.2, 0.1]\nto_m = [0.4, 0.3]\n";
+        let b = Scenario::from_toml(text).unwrap().base_pivots().unwrap();
+        let c = [0, 1].map(|k| (b[0][k] + b[1][k] + b[2][k]) / 3.0);
+        assert!(
+            (c[0] - 0.3).abs() < 1e-12 && (c[1] - 0.2).abs() < 1e-12,
+            "{c:?}"
+        );
+    }
+}
