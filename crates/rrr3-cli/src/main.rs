@@ -11,7 +11,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use crate::cmd::{animate, atlas, corridor, fk, ik, init, run, sweep};
+use crate::cmd::{animate, atlas, corridor, design, fk, ik, init, run, sweep};
 
 #[derive(Parser)]
 #[command(
@@ -78,6 +78,11 @@ enum Command {
     /// through without meeting S = 0, with what margin, and where it is tightest (exit 0 if
     /// a corridor exists, 1 if none does).
     Corridor(corridor::CorridorArgs),
+    /// Optimise the manipulator's geometry (`--vary KEY=LO:HI`, repeatable) for the corridor
+    /// margin of one or more tasks (`--config`, repeatable), by a seeded particle swarm on
+    /// all cores; `--out` writes best.toml, evaluations.csv, pareto.csv and the figures (exit
+    /// 0 if a design with a corridor through every task was found, 1 if none).
+    Design(design::DesignArgs),
     /// Write the paper's scenario as a commented TOML file (`-` for stdout).
     Init {
         /// Where to write it.
@@ -111,6 +116,7 @@ fn main() -> ExitCode {
         Command::Animate(a) => animate::cmd_animate(a).map(|()| ExitCode::SUCCESS),
         Command::Sweep(a) => sweep::cmd_sweep(a),
         Command::Corridor(a) => corridor::cmd_corridor(a),
+        Command::Design(a) => design::cmd_design(a),
         Command::Init { file, force } => init::cmd_init(file, *force).map(|()| ExitCode::SUCCESS),
     };
     let res = res.and_then(|code| match out::stdout_error() {

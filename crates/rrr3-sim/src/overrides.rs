@@ -91,51 +91,76 @@ impl Scenario {
         self.edited(key, Some(value))
     }
 
-    fn edited(&self, key: &str, value: Option<toml::Value>) -> Result<Scenario, SimError> {
-        let parts = segments(key)?;
+    /// Sets (`Some`) or removes (`None`) several dotted keys in one tree and parses the
+    /// scenario once, as if the file had said all of them: a design's candidate sets every
+    /// design variable at once, and replacing `manipulator.base_m` by
+    /// `manipulator.base_side_m` is one edit of two keys. An error names the key it concerns.
+    ///
+    /// # Errors
+    /// As [`Scenario::set`].
+    pub fn with_edits(&self, edits: &[(&str, Option<toml::Value>)]) -> Result<Scenario, SimError> {
         let mut tree = self.to_toml_value()?;
-        let (last, parents) = parts.split_last().expect("segments are never empty");
-        let mut node = &mut tree;
-        for (n, part) in parents.iter().enumerate() {
-            let entry = node
-                .entry(part.to_string())
-                .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-            node = match entry {
-                toml::Value::Table(t) => t,
-                _ => {
-                    return Err(SimError::Parse {
-                        key: key.to_string(),
-                        message: format!("`{}` is not a table", parts[..=n].join(".")),
-                    });
-                }
-            };
-        }
-        match value {
-            Some(v) => {
-                node.insert(last.to_string(), v);
-            }
-            None => {
-                node.remove(*last);
-            }
+        for (key, value) in edits {
+            edit_tree(&mut tree, key, value.clone())?;
         }
         let text = toml::to_string(&tree).map_err(|e| SimError::Serialize {
             what: "scenario TOML",
             message: e.to_string(),
         })?;
         Scenario::from_toml(&text).map_err(|e| match e {
-            // The parser names where it stopped; at the root or above the key (an unknown key
-            // is reported at its table), the key that was set is the better name.
-            SimError::Parse { key: at, message }
-                if at == "." || key.starts_with(&format!("{at}.")) =>
-            {
+            // The parser names where it stopped; at the root or above a key set (an unknown
+            // key is reported at its table), the key that was set is the better name.
+            SimError::Parse { key: at, message } => {
+                let set = edits
+                    .iter()
+                    .map(|(k, _)| *k)
+                    .find(|k| at == "." || k.starts_with(&format!("{at}.")));
                 SimError::Parse {
-                    key: key.to_string(),
+                    key: set.map_or(at, str::to_string),
                     message,
                 }
             }
             other => other,
         })
     }
+
+    fn edited(&self, key: &str, value: Option<toml::Value>) -> Result<Scenario, SimError> {
+        self.with_edits(&[(key, value)])
+    }
+}
+
+/// Sets or removes one dotted key of a scenario's TOML tree.
+fn edit_tree(
+    tree: &mut toml::Table,
+    key: &str,
+    value: Option<toml::Value>,
+) -> Result<(), SimError> {
+    let parts = segments(key)?;
+    let (last, parents) = parts.split_last().expect("segments are never empty");
+    let mut node = tree;
+    for (n, part) in parents.iter().enumerate() {
+        let entry = node
+            .entry(part.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        node = match entry {
+            toml::Value::Table(t) => t,
+            _ => {
+                return Err(SimError::Parse {
+                    key: key.to_string(),
+                    message: format!("`{}` is not a table", parts[..=n].join(".")),
+                });
+            }
+        };
+    }
+    match value {
+        Some(v) => {
+            node.insert(last.to_string(), v);
+        }
+        None => {
+            node.remove(*last);
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

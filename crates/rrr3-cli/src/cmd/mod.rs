@@ -4,6 +4,7 @@
 pub(crate) mod animate;
 pub(crate) mod atlas;
 pub(crate) mod corridor;
+pub(crate) mod design;
 pub(crate) mod fk;
 pub(crate) mod ik;
 pub(crate) mod init;
