@@ -46,9 +46,10 @@ pub(crate) struct DesignArgs {
     /// A design variable and its bounds, `KEY=LO:HI` (repeatable): any numeric scenario key
     /// (`manipulator.platform_side_m`); an array key with a scalar sets every element
     /// (`manipulator.active_length_m`: a symmetric design), `KEY[i]` one element
-    /// (`manipulator.base_centre_m[0]`). `manipulator.base_side_m` replaces the scenario's
-    /// `base_m` by an equilateral base centred on the first task's path centroid (unless
-    /// `manipulator.base_centre_m` is given or varied).
+    /// (`manipulator.base_centre_m[0]`). Varying `manipulator.base_side_m` or
+    /// `manipulator.base_centre_m` writes the scenario's `base_m` as the equilateral base of
+    /// its b1–b2 side and centroid (a scenario with `base_side_m` and no centre: its path's
+    /// centroid), so that the baseline is in the design space.
     #[arg(long = "vary", value_name = "KEY=LO:HI", required = true)]
     vary: Vec<String>,
     /// A task: a scenario file (TOML), repeatable; every design must pass all of them.
@@ -288,7 +289,17 @@ impl Problem {
 
     /// Evaluates a design (never fails: a design the layers refuse scores 0 with a note).
     fn evaluate(&self, index: usize, x: &[f64], interrupt: Option<&AtomicBool>) -> Evaluation {
-        let mut e = Evaluation {
+        match self.candidate(x) {
+            Ok(first) => self.evaluate_robot(index, x, &first, interrupt),
+            Err(err) => Evaluation {
+                note: Some(format!("{err:#}")),
+                ..self.evaluation(index, x)
+            },
+        }
+    }
+
+    fn evaluation(&self, index: usize, x: &[f64]) -> Evaluation {
+        Evaluation {
             index,
             values: x.to_vec(),
             margin: 0.0,
@@ -296,8 +307,19 @@ impl Problem {
             torque_nm: None,
             size_m: None,
             note: None,
-        };
-        let scenarios = match self.candidate(x).and_then(|c| self.task_scenarios(&c)) {
+        }
+    }
+
+    /// Evaluates the robot of a first task's scenario on every task.
+    fn evaluate_robot(
+        &self,
+        index: usize,
+        x: &[f64],
+        first: &Scenario,
+        interrupt: Option<&AtomicBool>,
+    ) -> Evaluation {
+        let mut e = self.evaluation(index, x);
+        let scenarios = match self.task_scenarios(first) {
             Ok(s) => s,
             Err(err) => {
                 e.note = Some(format!("{err:#}"));
@@ -630,13 +652,18 @@ fn problem_of(a: &DesignArgs) -> Result<Problem> {
         .any(|v| v.key == BASE_SIDE || v.key == BASE_CENTRE)
     {
         if let Some(b) = first.manipulator.base_m {
+            // The scenario's own base as an equilateral one: its b1–b2 side, its centroid.
             let side = (b[1][0] - b[0][0]).hypot(b[1][1] - b[0][1]);
+            let c = [0, 1].map(|k| (b[0][k] + b[1][k] + b[2][k]) / 3.0);
             first = first.with_edits(&[
                 ("manipulator.base_m", None),
                 (BASE_SIDE, Some(toml::Value::Float(side))),
+                (BASE_CENTRE, Some(toml::Value::try_from(c)?)),
             ])?;
         }
         if first.manipulator.base_centre_m.is_none() {
+            // A scenario's equilateral base without a centre is on its path's centroid; the
+            // design writes it out, so that the other tasks share the first one's robot.
             let b = first.base_pivots()?;
             let c = [0, 1].map(|k| (b[0][k] + b[1][k] + b[2][k]) / 3.0);
             first = first.with_edits(&[(BASE_CENTRE, Some(toml::Value::try_from(c)?))])?;
@@ -724,7 +751,14 @@ pub(crate) fn cmd_design(a: &DesignArgs) -> Result<ExitCode> {
         a.budget,
         a.seed
     );
-    let baseline = p.evaluate(usize::MAX, &p.baseline_values()?, None);
+    // The scenario's own robot, as given (not its equilateral form, which differs from it
+    // by rounding).
+    let baseline = p.evaluate_robot(
+        usize::MAX,
+        &p.baseline_values()?,
+        &p.tasks[0].scenario,
+        None,
+    );
     if baseline.per_task.is_empty()
         && let Some(n) = &baseline.note
     {
@@ -811,14 +845,29 @@ pub(crate) fn cmd_design(a: &DesignArgs) -> Result<ExitCode> {
     Ok(match best {
         Some(_) => ExitCode::SUCCESS,
         None => {
+            let never: Vec<&str> = p
+                .tasks
+                .iter()
+                .enumerate()
+                .filter(|(k, _)| {
+                    evals
+                        .iter()
+                        .all(|e| e.per_task.get(*k).is_none_or(|t| t.margin <= 0.0))
+                })
+                .map(|(_, t)| t.name.as_str())
+                .collect();
             eprintln!(
-                "rrr3: no design of the {} evaluated has a corridor through every task ({})",
+                "rrr3: no design of the {} evaluated has a corridor through every task; {}",
                 evals.len(),
-                p.tasks
-                    .iter()
-                    .map(|t| t.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", ")
+                if never.is_empty() {
+                    "each task was passed by some design, but never all by one".to_string()
+                } else {
+                    format!(
+                        "no design has a corridor through task(s) {} (out of reach, or S = 0 \
+                         on every orientation profile)",
+                        never.join(", ")
+                    )
+                }
             );
             ExitCode::from(1)
         }
