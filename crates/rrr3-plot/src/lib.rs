@@ -54,6 +54,10 @@ pub use rrr3_analysis::{
     SnapshotMap,
 };
 
+mod design_fig;
+pub use design_fig::{
+    DesignPareto, DesignRobot, DesignRobots, write_design_pareto, write_design_robots,
+};
 mod matrix;
 pub use matrix::{CellOutcome, ColumnGroup, SuccessMatrix, write_success_matrix};
 mod sweep_fig;
