@@ -18,11 +18,14 @@
 //!   [`run_maps`] of a [`RunMapSpec`]). A figure crate draws them as they are.
 //! - The orientation corridor ([`corridor`](mod@corridor), `docs/model.md` §7): [`corridor()`]
 //!   and [`corridor_grid`] with [`CorridorOptions`], and [`plan_from_profile`], the smooth
-//!   orientation plan that the `Planned` controller of `rrr3-control` follows.
+//!   orientation plan that the `Planned` controller of `rrr3-control` follows; the grid
+//!   is sized from the slope bound ([`GridSpec`], [`grid_spec`]) and evaluated a row at a
+//!   time by [`AlphaColumn`] ([`column`]), `|S|` at one point over many orientations.
 //!
 //! Every result is plain data; errors are [`AnalysisError`].
 
 pub mod atlas;
+pub mod column;
 pub mod contour;
 pub mod corridor;
 mod error;
@@ -31,9 +34,10 @@ pub mod path;
 
 pub use atlas::{Grid, MAX_RESOLUTION, Region, SField, atlas_grid, s_by_ik};
 pub use contour::{Polyline, contours};
+pub use column::AlphaColumn;
 pub use corridor::{
-    Corridor, CorridorGrid, CorridorOptions, CorridorSample, PlanInfo, corridor, corridor_grid,
-    plan_from_profile,
+    Corridor, CorridorGrid, CorridorOptions, CorridorSample, GridSpec, PlanInfo, corridor,
+    corridor_grid, grid_spec, plan_from_profile,
 };
 pub use error::AnalysisError;
 pub use maps::{
