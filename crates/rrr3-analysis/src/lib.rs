@@ -37,7 +37,7 @@ pub use contour::{Polyline, contours};
 pub use column::AlphaColumn;
 pub use corridor::{
     Corridor, CorridorGrid, CorridorOptions, CorridorSample, GridSpec, PlanInfo, corridor,
-    corridor_grid, grid_spec, plan_from_profile,
+    corridor_grid, corridor_margin, grid_spec, grid_specs, plan_from_profile,
 };
 pub use error::AnalysisError;
 pub use maps::{

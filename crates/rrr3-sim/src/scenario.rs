@@ -531,7 +531,8 @@ pub struct CorridorConfig {
     pub alpha_range_rad: Option<[f64; 2]>,
     /// Path samples of the grid.
     pub path_samples: usize,
-    /// Orientation samples per turn of the grid.
+    /// The coarsest orientation cell of the grid, as cells per turn (the cell is sized from
+    /// the slope bound, at most `2π/alpha_samples`).
     pub alpha_samples: usize,
 }
 
@@ -1042,11 +1043,11 @@ impl Scenario {
                 "an integer in 2 ..= 4000",
             ));
         }
-        if !(8..=8000).contains(&k.alpha_samples) {
+        if !(64..=8000).contains(&k.alpha_samples) {
             return Err(range_err(
                 "corridor.alpha_samples",
                 k.alpha_samples,
-                "an integer in 8 ..= 8000",
+                "an integer in 64 ..= 8000",
             ));
         }
         let g = &self.integrator;

@@ -178,13 +178,14 @@ impl GridSpec {
     }
 
     /// The grid for `ns` path samples over a path of length `total`, cells of at most
-    /// `dalpha_max` and at least `w_min` cells per step.
+    /// `dalpha_max` and at least `w_min` cells per step; `capped`: refused over
+    /// [`MAX_GRID_CELLS`].
     fn new(
         opts: &CorridorOptions,
         total_m: f64,
         ns: usize,
         dalpha_max: f64,
-        w_min: usize,
+        (w_min, capped): (usize, bool),
     ) -> Result<Self, AnalysisError> {
         let rho = opts.max_turn_rad_per_m;
         let ds = total_m / (ns - 1) as f64;
@@ -210,7 +211,12 @@ impl GridSpec {
             });
         }
         let w = w_min.max((x - 1e-9).ceil() as usize).max(1);
-        Self::with_window(opts, ns, ds, w, rho * ds / w as f64)
+        let dalpha = rho * ds / w as f64;
+        if capped {
+            Self::with_window(opts, ns, ds, w, dalpha)
+        } else {
+            Ok(Self::layout(opts, ns, ds, w, dalpha))
+        }
     }
 
     /// The grid with `w` cells per step of `dalpha` each (periodic if the cone of reachable
@@ -222,6 +228,19 @@ impl GridSpec {
         w: usize,
         dalpha: f64,
     ) -> Result<Self, AnalysisError> {
+        let spec = Self::layout(opts, ns, ds, w, dalpha);
+        if spec.cells() > MAX_GRID_CELLS {
+            return Err(AnalysisError::OutOfRange {
+                what: "corridor grid cells (path samples × orientation columns)",
+                value: spec.cells() as f64,
+                allowed: "at most 10,000,000 (fewer path_samples or alpha_samples, or a narrower alpha_range_rad)",
+            });
+        }
+        Ok(spec)
+    }
+
+    /// [`GridSpec::with_window`] without the bound on its size.
+    fn layout(opts: &CorridorOptions, ns: usize, ds: f64, w: usize, dalpha: f64) -> Self {
         // Cells a profile can move from the start over the whole path.
         let reach = w as i64 * (ns as i64 - 1);
         let (periodic, j_lo, j_hi, dalpha) = match opts.alpha_range_rad {
@@ -238,7 +257,7 @@ impl GridSpec {
             }
         };
         let na = (j_hi - j_lo + 1) as usize;
-        let spec = Self {
+        Self {
             path_samples: ns,
             path_step_m: ds,
             alpha_columns: na,
@@ -247,25 +266,17 @@ impl GridSpec {
             window_cells: w,
             effective_max_turn_rad_per_m: w as f64 * dalpha / ds,
             start_column: (-j_lo) as usize,
-        };
-        if spec.cells() > MAX_GRID_CELLS {
-            return Err(AnalysisError::OutOfRange {
-                what: "corridor grid cells (path samples × orientation columns)",
-                value: spec.cells() as f64,
-                allowed: "at most 10,000,000 (fewer path_samples or alpha_samples, or a narrower alpha_range_rad)",
-            });
         }
-        Ok(spec)
     }
 
     /// The check's grid: half the orientation cell, `w + 1` cells per step, and the path
     /// spacing that makes the applied bound ρ again (never above it).
-    fn refined(&self, opts: &CorridorOptions, total_m: f64) -> Result<Self, AnalysisError> {
+    fn refined(&self, opts: &CorridorOptions, total_m: f64) -> Self {
         if self.window_cells == 0 {
-            return Ok(Self {
+            return Self {
                 path_samples: 2 * self.path_samples - 1,
                 ..*self
-            });
+            };
         }
         let rho = opts.max_turn_rad_per_m;
         let w = self.window_cells + 1;
@@ -274,8 +285,8 @@ impl GridSpec {
         let steps = ((total_m * rho / (w as f64 * dalpha)) * (1.0 + 1e-12)).floor();
         let steps = (steps as usize).max(self.path_samples);
         let ds = total_m / steps as f64;
-        let spec = Self::with_window(opts, steps + 1, ds, w, dalpha)?;
-        Ok(spec)
+        // The check runs the row pass only: its size is not bounded by MAX_GRID_CELLS.
+        Self::layout(opts, steps + 1, ds, w, dalpha)
     }
 }
 
@@ -450,8 +461,48 @@ pub fn grid_spec(reference: &Reference, opts: &CorridorOptions) -> Result<GridSp
         path_length(reference),
         opts.path_samples,
         TAU / opts.alpha_samples as f64,
-        MIN_WINDOW_CELLS,
+        (MIN_WINDOW_CELLS, true),
     )
+}
+
+/// The grid of [`corridor_grid`] at `opts` and the grid of [`corridor`]'s check, without
+/// solving.
+///
+/// # Errors
+/// [`AnalysisError::OutOfRange`] for bad options or a grid over [`MAX_GRID_CELLS`].
+pub fn grid_specs(
+    reference: &Reference,
+    opts: &CorridorOptions,
+) -> Result<(GridSpec, GridSpec), AnalysisError> {
+    let grid = grid_spec(reference, opts)?;
+    Ok((grid, grid.refined(opts, path_length(reference))))
+}
+
+/// `m*` alone at `opts` (0 if no profile passes): the value pass of [`corridor_grid`], a row
+/// at a time, so that memory is a few rows whatever the grid (no [`MAX_GRID_CELLS`] bound)
+/// and there is no profile to back-track. It is the grid's own value, which the margin
+/// [`corridor_grid`] reports (the profile's, by IK) equals to rounding.
+///
+/// # Errors
+/// [`AnalysisError::OutOfRange`] for bad options.
+pub fn corridor_margin(
+    m: &Manipulator,
+    mode: WorkingMode,
+    reference: &Reference,
+    opts: &CorridorOptions,
+) -> Result<f64, AnalysisError> {
+    opts.validate()?;
+    let total = path_length(reference);
+    let ns = opts.path_samples;
+    // The row pass stores no grid: no bound on its size.
+    let spec = GridSpec::new(
+        opts,
+        total,
+        ns,
+        TAU / opts.alpha_samples as f64,
+        (MIN_WINDOW_CELLS, false),
+    )?;
+    Ok(fine_margin(m, mode, reference, opts, spec))
 }
 
 /// The corridor at one grid resolution.
@@ -600,7 +651,7 @@ pub fn corridor(
     opts: &CorridorOptions,
 ) -> Result<Corridor, AnalysisError> {
     let coarse = corridor_grid(m, mode, reference, opts)?;
-    let fine = coarse.spec.refined(opts, path_length(reference))?;
+    let fine = coarse.spec.refined(opts, path_length(reference));
     let margin_fine = fine_margin(m, mode, reference, opts, fine);
     Ok(Corridor {
         converged: coarse.feasible == (margin_fine > 0.0)

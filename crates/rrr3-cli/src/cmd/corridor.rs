@@ -30,7 +30,8 @@ pub(crate) struct CorridorArgs {
     /// Path samples of the grid (overrides `corridor.path_samples`).
     #[arg(long)]
     path_samples: Option<usize>,
-    /// Orientation samples per turn (overrides `corridor.alpha_samples`).
+    /// The coarsest orientation cell, as cells per turn (overrides `corridor.alpha_samples`;
+    /// the cell is sized from the turn bound, at most 2π/N).
     #[arg(long)]
     alpha_samples: Option<usize>,
     /// Print the result as JSON.
@@ -86,10 +87,16 @@ fn json_of(c: &Corridor) -> serde_json::Value {
         "fixed_orientation_min_abs_s": g.fixed_orientation_min_abs_s,
         "grid": g.grid,
         "max_turn_rad_per_m": c.max_turn_rad_per_m,
+        "effective_max_turn_rad_per_m": g.spec.effective_max_turn_rad_per_m,
+        "alpha_step_rad": g.spec.alpha_step_rad,
+        "path_step_m": g.spec.path_step_m,
+        "periodic": g.spec.periodic,
         "converged": c.converged,
         "margin_fine": c.margin_fine,
-        "grid_fine": [2 * g.grid[0] - 1, 2 * g.grid[1]],
+        "grid_fine": [c.fine.path_samples, c.fine.alpha_columns],
         "window_cells": g.window_cells,
+        "window_cells_fine": c.fine.window_cells,
+        "effective_max_turn_fine_rad_per_m": c.fine.effective_max_turn_rad_per_m,
         "start_sign_of_s": g.start_sign,
     })
 }
@@ -105,8 +112,8 @@ fn print_summary(c: &Corridor, name: &str, mode: WorkingMode) {
             g.grid[0],
             g.grid[1],
             c.margin_fine,
-            2 * g.grid[0] - 1,
-            2 * g.grid[1],
+            c.fine.path_samples,
+            c.fine.alpha_columns,
             if c.converged {
                 "converged"
             } else {
@@ -125,10 +132,12 @@ fn print_summary(c: &Corridor, name: &str, mode: WorkingMode) {
         );
     } else {
         println!(
-            "corridor          NONE: no orientation profile passes (checked on {} × {}; {} on the finer grid)",
+            "corridor          NONE: no orientation profile passes (checked on {} × {}; {} on the {} × {} check)",
             g.grid[0],
             g.grid[1],
-            if c.converged { "none" } else { "differs" }
+            if c.converged { "none" } else { "differs" },
+            c.fine.path_samples,
+            c.fine.alpha_columns,
         );
         println!(
             "blocked at        s = {:.4} m (t = {:.4} s) at ({:.4}, {:.4}) m; the best profile had α = {:.4} rad ({:.2}°) just before",
@@ -149,9 +158,19 @@ fn print_summary(c: &Corridor, name: &str, mode: WorkingMode) {
             ""
         }
     );
+    let sp = &g.spec;
     println!(
-        "max turn          {} rad/m ({} cell(s) of α per path sample)",
-        c.max_turn_rad_per_m, g.window_cells
+        "max turn          {} rad/m asked, {:.4} rad/m applied ({} cells of {:.3}° per path step of {:.2} mm; {})",
+        c.max_turn_rad_per_m,
+        sp.effective_max_turn_rad_per_m,
+        sp.window_cells,
+        sp.alpha_step_rad.to_degrees(),
+        sp.path_step_m * 1e3,
+        if sp.periodic {
+            "α periodic"
+        } else {
+            "the orientations a profile can reach"
+        }
     );
 }
 
