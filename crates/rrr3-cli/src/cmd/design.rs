@@ -789,7 +789,8 @@ pub(crate) fn cmd_design(a: &DesignArgs) -> Result<ExitCode> {
     let upper: Vec<f64> = p.vars.iter().map(|v| v.hi).collect();
     let solver = ParticleSwarm::new((lower, upper), particles)
         .with_rng_generator(Xoshiro256PlusPlus::seed_from_u64(a.seed));
-    let iterations = (a.budget / particles).saturating_sub(1) as u64;
+    // Enough iterations to spend the budget; the last batch is cut at the budget.
+    let iterations = a.budget.div_ceil(particles).saturating_sub(1) as u64;
     // The search ends by its iterations, by the budget (its last batch cut short) or by
     // Ctrl-C; either way the log holds every design evaluated, which is the result.
     let _ = Executor::new(Cost(&search), solver)
@@ -915,9 +916,145 @@ fn write_out(
             ),
         )?;
     }
-    let _ = (baseline, no_plots);
+    if !no_plots {
+        write_figures(dir, p, evals, front, best, baseline)?;
+    }
     eprintln!("rrr3: wrote {}", dir.display());
     Ok(())
+}
+
+/// The figures: the corridor maps of the baseline and the best design (first task), the
+/// two robots at the start pose, and the Pareto front when a secondary objective was asked.
+fn write_figures(
+    dir: &Path,
+    p: &Problem,
+    evals: &[Evaluation],
+    front: &[Evaluation],
+    best: Option<&Evaluation>,
+    baseline: &Evaluation,
+) -> Result<()> {
+    use crate::common::ScenarioParts;
+    use rrr3_plot::{
+        DesignPareto, DesignRobot, DesignRobots, Formats, corridor_map_spec, write_corridor_figure,
+        write_design_pareto, write_design_robots,
+    };
+    let task = &p.tasks[0];
+    let mut robots: Vec<(String, Scenario)> = vec![(
+        format!("baseline: m* = {:.4}", baseline.margin),
+        task.scenario.clone(),
+    )];
+    if let Some(b) = best {
+        robots.push((
+            format!("best: m* = {:.4}", b.margin),
+            p.candidate(&b.values)?,
+        ));
+    }
+    let mut built = Vec::new();
+    for (k, (label, sc)) in robots.iter().enumerate() {
+        let parts = ScenarioParts::of(sc, &task.base_dir)?;
+        let c = sc.corridor(&task.base_dir)?;
+        let spec = corridor_map_spec(&c.coarse, None);
+        let map = rrr3_analysis::path_map_degrees(
+            &parts.manipulator,
+            parts.mode,
+            &parts.reference,
+            &spec,
+        )?;
+        let name = if k == 0 {
+            "corridor_baseline"
+        } else {
+            "corridor_best"
+        };
+        write_corridor_figure(
+            dir,
+            name,
+            &parts.context(sc),
+            &c.coarse,
+            &map,
+            None,
+            Formats::PNG,
+        )?;
+        let start = sc.build(&task.base_dir)?.start;
+        built.push((label.clone(), parts.manipulator, start));
+    }
+    let paths = p
+        .tasks
+        .iter()
+        .map(|t| {
+            let r = t.scenario.reference(&t.base_dir)?;
+            Ok(rrr3_analysis::path_polyline(&r, 400)
+                .iter()
+                .map(|&(x, y)| [x, y])
+                .collect())
+        })
+        .collect::<Result<Vec<Vec<[f64; 2]>>>>()?;
+    write_design_robots(
+        dir,
+        &DesignRobots {
+            title: format!("rrr3 design: the robots at the start pose of {}", task.name),
+            robots: built
+                .iter()
+                .map(|(label, m, c)| DesignRobot {
+                    label: label.clone(),
+                    manipulator: m,
+                    config: c.clone(),
+                })
+                .collect(),
+            paths,
+        },
+        Formats::PNG,
+    )?;
+    if let Some(o) = p.objectives.first() {
+        let value = |e: &Evaluation| match o {
+            Objective::Torque => e.torque_nm,
+            Objective::Size => e.size_m,
+        };
+        let pt = |e: &Evaluation| value(e).map(|v| (e.margin, v));
+        let baseline_pt = match o {
+            Objective::Size => pt(baseline),
+            Objective::Torque => p
+                .peak_torque(&p.task_scenarios(&task.scenario)?, None)
+                .map(|t| (baseline.margin, t)),
+        };
+        write_design_pareto(
+            dir,
+            &DesignPareto {
+                title: format!("rrr3 design: margin against {}", objective_name(*o)),
+                subtitle: format!(
+                    "{} designs over {}; tasks: {}",
+                    evals.len(),
+                    p.vars
+                        .iter()
+                        .map(|v| v.name.trim_start_matches("manipulator."))
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                    p.tasks
+                        .iter()
+                        .map(|t| t.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+                objective_label: objective_name(*o).to_string(),
+                designs: evals
+                    .iter()
+                    .filter(|e| e.margin > 0.0)
+                    .filter_map(pt)
+                    .collect(),
+                front: front.iter().filter_map(pt).collect(),
+                baseline: baseline_pt,
+                best: best.and_then(pt),
+            },
+            Formats::PNG,
+        )?;
+    }
+    Ok(())
+}
+
+fn objective_name(o: Objective) -> &'static str {
+    match o {
+        Objective::Torque => "peak |τ| of the planned runs (N·m)",
+        Objective::Size => "footprint: largest base-pivot distance (m)",
+    }
 }
 
 #[cfg(test)]
