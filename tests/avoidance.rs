@@ -342,3 +342,60 @@ fn new_controller_keys_round_trip_and_bad_values_name_the_key() {
         assert!(err.contains(key), "{text:?}: {err}");
     }
 }
+
+/// Three rows of `docs/corridor_reference.csv` (written by `cargo run --release --example
+/// corridor_reference`, whose fine solves take a minute): the default grid's margin agrees
+/// with the reference solved on a grid six times finer to 0.005 (the corridor's accuracy
+/// target), and the file is current (the default margin it holds is today's, to rounding).
+#[test]
+fn the_corridor_agrees_with_the_fine_reference_at_slow_and_fast_turns() {
+    use rrr3::analysis::corridor::{CorridorOptions, corridor};
+    let csv = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/corridor_reference.csv"),
+    )
+    .expect("docs/corridor_reference.csv (cargo run --release --example corridor_reference)");
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (c_mode, c_rho, c_m, c_ref) = (
+        col("mode"),
+        col("rho_rad_per_m"),
+        col("margin"),
+        col("margin_reference"),
+    );
+    let mut checked = 0;
+    for line in csv.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let (mode, rho): (WorkingMode, f64) =
+            (f[c_mode].parse().unwrap(), f[c_rho].parse().unwrap());
+        let pick = matches!(
+            (f[c_mode], f[c_rho]),
+            ("+-+", "3") | ("+++", "1") | ("-++", "30")
+        );
+        if !pick {
+            continue;
+        }
+        let reference: f64 = f[c_ref].parse().unwrap();
+        let written: f64 = f[c_m].parse().unwrap();
+        let mut o = CorridorOptions::new(0.0);
+        o.max_turn_rad_per_m = rho;
+        let c = corridor(
+            &Manipulator::paper(),
+            mode,
+            &rrr3::control::Reference::paper_circle(),
+            &o,
+        )
+        .unwrap();
+        assert!(
+            (c.margin() - reference).abs() <= 0.005,
+            "{mode} ρ {rho}: {} vs reference {reference}",
+            c.margin()
+        );
+        assert!(
+            (c.margin() - written).abs() <= 1e-12,
+            "{mode} ρ {rho}: {} vs the file's {written}: regenerate it",
+            c.margin()
+        );
+        checked += 1;
+    }
+    assert_eq!(checked, 3);
+}

@@ -120,7 +120,14 @@ impl AlphaColumn {
     /// `|S|` at centroid `(x, y)` for the orientations `range` of the column, into `out`
     /// (`out.len() == range.len()`): `|S|` where every leg reaches and `S·sign > 0`, `−∞`
     /// elsewhere (unreachable, the other sign, or a non-finite point).
-    pub fn abs_s_signed(&self, x: f64, y: f64, sign: f64, range: std::ops::Range<usize>, out: &mut [f64]) {
+    pub fn abs_s_signed(
+        &self,
+        x: f64,
+        y: f64,
+        sign: f64,
+        range: std::ops::Range<usize>,
+        out: &mut [f64],
+    ) {
         assert_eq!(out.len(), range.len(), "AlphaColumn: output length");
         if !(x.is_finite() && y.is_finite()) {
             out.fill(f64::NEG_INFINITY);
@@ -136,8 +143,14 @@ impl AlphaColumn {
         let n = out.len();
         // Equal lengths up front, so that the loop below carries no bounds checks.
         let (o0x, o0y, o1x, o1y) = (&o0x[..n], &o0y[..n], &o1x[..n], &o1y[..n]);
-        let (o2x, o2y, eac, eas, e2c, e2s) =
-            (&o2x[..n], &o2y[..n], &eac[..n], &eas[..n], &e2c[..n], &e2s[..n]);
+        let (o2x, o2y, eac, eas, e2c, e2s) = (
+            &o2x[..n],
+            &o2y[..n],
+            &eac[..n],
+            &eas[..n],
+            &e2c[..n],
+            &e2s[..n],
+        );
         let inv_r = self.inv_r123;
         for j in 0..n {
             let (ok0, u0) = passive_vec(l0, x, y, o0x[j], o0y[j]);
@@ -222,7 +235,10 @@ mod tests {
                             near_zero += 1;
                         } else if want.is_finite() {
                             let err = (out[j] - want).abs();
-                            assert!(err <= 1e-13 * (1.0 + want), "({x}, {y}, {a}) {mode}: {err:e}");
+                            assert!(
+                                err <= 1e-13 * (1.0 + want),
+                                "({x}, {y}, {a}) {mode}: {err:e}"
+                            );
                             worst = worst.max(err / (1.0 + want));
                         }
                         if want.is_finite() {
@@ -235,7 +251,10 @@ mod tests {
             }
         }
         // Both kinds of cell are exercised.
-        assert!(reachable > 1000 && blocked > 1000, "{reachable} / {blocked}");
+        assert!(
+            reachable > 1000 && blocked > 1000,
+            "{reachable} / {blocked}"
+        );
         eprintln!(
             "largest difference from SField::at: {worst:e} (relative to 1 + |S|); \
              {near_zero} cells at S = 0 to rounding"

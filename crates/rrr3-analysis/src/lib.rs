@@ -33,8 +33,8 @@ pub mod maps;
 pub mod path;
 
 pub use atlas::{Grid, MAX_RESOLUTION, Region, SField, atlas_grid, s_by_ik};
-pub use contour::{Polyline, contours};
 pub use column::AlphaColumn;
+pub use contour::{Polyline, contours};
 pub use corridor::{
     Corridor, CorridorGrid, CorridorOptions, CorridorSample, GridSpec, PlanInfo, corridor,
     corridor_grid, corridor_margin, grid_spec, grid_specs, plan_from_profile,

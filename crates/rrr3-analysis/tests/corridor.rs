@@ -2,8 +2,7 @@
 //! paper's circle, and an infeasible path.
 
 use rrr3_analysis::corridor::{
-    CONVERGED_TOL, CorridorOptions, bottleneck_profile, corridor, corridor_grid,
-    plan_from_profile,
+    CONVERGED_TOL, CorridorOptions, bottleneck_profile, corridor, corridor_grid, plan_from_profile,
 };
 use rrr3_control::{Primitive, Reference, Segment, TimeScaling};
 use rrr3_geometry::{Manipulator, WorkingMode};
@@ -396,7 +395,11 @@ fn the_old_check_said_converged_wrongly_at_a_slow_turn_and_the_new_one_does_not(
     let fixed = c.coarse.fixed_orientation_min_abs_s;
     // What the old check called converged (w = 0: α held) is wrong by more than its
     // tolerance.
-    assert!(c.margin() - fixed > CONVERGED_TOL, "{} vs {fixed}", c.margin());
+    assert!(
+        c.margin() - fixed > CONVERGED_TOL,
+        "{} vs {fixed}",
+        c.margin()
+    );
     // The new check compares two grids that differ in every discretisation, and they agree.
     assert_ne!(c.fine.window_cells, c.coarse.window_cells);
     assert!(c.fine.path_step_m < c.coarse.spec.path_step_m);

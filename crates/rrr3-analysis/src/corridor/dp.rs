@@ -366,7 +366,11 @@ mod tests {
                     let prev: Vec<f64> = (0..n)
                         .map(|_| {
                             let u = rnd();
-                            if u < 0.2 { f64::NEG_INFINITY } else { (u * 8.0).floor() }
+                            if u < 0.2 {
+                                f64::NEG_INFINITY
+                            } else {
+                                (u * 8.0).floor()
+                            }
                         })
                         .collect();
                     let want = direct(&prev, w, periodic);

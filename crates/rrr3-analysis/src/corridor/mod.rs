@@ -253,7 +253,12 @@ impl GridSpec {
                 let a = opts.start_alpha_rad;
                 let j_lo = ((lo - a) / dalpha - 1e-9).ceil() as i64;
                 let j_hi = ((hi - a) / dalpha + 1e-9).floor() as i64;
-                (false, j_lo.max(-reach).min(0), j_hi.min(reach).max(0), dalpha)
+                (
+                    false,
+                    j_lo.max(-reach).min(0),
+                    j_hi.min(reach).max(0),
+                    dalpha,
+                )
             }
         };
         let na = (j_hi - j_lo + 1) as usize;
