@@ -140,7 +140,25 @@ impl Painter for Front<'_> {
                 .filter(|(m, o)| m.is_finite() && o.is_finite())
         };
         let (x0, x1) = padded_range(all().map(|p| p.0));
-        let (y0, y1) = padded_range(all().map(|p| p.1));
+        // The objective's axis shows the front and the marks with room to spare (four times
+        // their largest value); designs above it are counted in the legend, not drawn.
+        let marks = self
+            .f
+            .front
+            .iter()
+            .chain(self.f.baseline.iter())
+            .chain(self.f.best.iter())
+            .map(|p| p.1)
+            .filter(|v| v.is_finite())
+            .fold(f64::NEG_INFINITY, f64::max);
+        let cap = if marks.is_finite() && marks > 0.0 {
+            4.0 * marks
+        } else {
+            f64::INFINITY
+        };
+        let (y0, y1) = padded_range(all().map(|p| p.1).filter(|v| *v <= cap));
+        let shown = |p: &&(f64, f64)| p.1 <= y1 && p.1 >= y0;
+        let hidden = self.f.designs.iter().filter(|p| !shown(p)).count();
         let mut chart = ChartBuilder::on(&body)
             .margin(10)
             .margin_right(30)
@@ -158,6 +176,7 @@ impl Painter for Front<'_> {
             self.f
                 .designs
                 .iter()
+                .filter(shown)
                 .map(|&p| Circle::new(p, 2, GREY.filled())),
         )?;
         chart.draw_series(LineSeries::new(
@@ -176,7 +195,14 @@ impl Painter for Front<'_> {
             }
         }
         let keys = vec![
-            (Key::Patch(GREY), "evaluated designs".to_string()),
+            (
+                Key::Patch(GREY),
+                if hidden > 0 {
+                    format!("evaluated designs ({hidden} above the axis)")
+                } else {
+                    "evaluated designs".to_string()
+                },
+            ),
             (Key::Line(FRONT.stroke_width(2)), "Pareto front".to_string()),
             (Key::Patch(BASELINE), "the scenario's robot".to_string()),
             (Key::Patch(BEST), "best margin".to_string()),

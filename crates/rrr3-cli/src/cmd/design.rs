@@ -82,7 +82,8 @@ pub(crate) struct DesignArgs {
     /// Print the result as JSON.
     #[arg(long)]
     json: bool,
-    /// Write best.toml, evaluations.csv, pareto.csv, design.json and the figures here.
+    /// Write best.toml (the first task with the best design; best_task2.toml, … for the
+    /// others), evaluations.csv, pareto.csv, design.json and the figures here.
     #[arg(long)]
     out: Option<PathBuf>,
     /// With --out: no figures.
@@ -905,16 +906,25 @@ fn write_out(
     write("evaluations.csv", &csv(evals, p))?;
     write("pareto.csv", &csv(front, p))?;
     if let Some(b) = best {
-        let sc = p.candidate(&b.values)?;
-        write(
-            "best.toml",
-            &format!(
-                "# rrr3 design: the best design found (margin {}), task {}\n{}",
-                b.margin,
-                p.tasks[0].name,
-                sc.to_toml()?
-            ),
-        )?;
+        // best.toml: the first task with the best design; best_task2.toml, …: the others.
+        let scenarios = p.task_scenarios(&p.candidate(&b.values)?)?;
+        for (k, (sc, t)) in scenarios.iter().zip(&p.tasks).enumerate() {
+            let name = if k == 0 {
+                "best.toml".to_string()
+            } else {
+                format!("best_task{}.toml", k + 1)
+            };
+            write(
+                &name,
+                &format!(
+                    "# rrr3 design: the best design found (margin {}), task {} (m* = {})\n{}",
+                    b.margin,
+                    t.name,
+                    b.per_task.get(k).map_or(f64::NAN, |r| r.margin),
+                    sc.to_toml()?
+                ),
+            )?;
+        }
     }
     if !no_plots {
         write_figures(dir, p, evals, front, best, baseline)?;
