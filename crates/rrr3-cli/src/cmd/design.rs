@@ -1007,7 +1007,7 @@ fn write_figures(
                 .map(|(label, m, c)| DesignRobot {
                     label: label.clone(),
                     manipulator: m,
-                    config: c.clone(),
+                    config: *c,
                 })
                 .collect(),
             paths,
