@@ -377,9 +377,15 @@ fn corridor_json_contract_exit_codes_and_files() {
     // The target (an independent implementation): 0.637 ± 0.005, and 0.629 at α = 0.
     assert!((margin - 0.637).abs() <= 0.005, "{margin}");
     assert!((f64_at(&v, "fixed_orientation_min_abs_s") - 0.629).abs() <= 0.005);
-    assert_eq!(vec_at(&v, "grid"), vec![400.0, 720.0]);
+    // 400 path samples; the cell sized from ρ (w = 4 cells of ρΔs/4, one periodic turn).
+    let grid = vec_at(&v, "grid");
+    assert_eq!(grid[0], 400.0);
+    assert_eq!(v["periodic"], Value::Bool(true));
+    assert!((grid[1] * f64_at(&v, "alpha_step_rad") - std::f64::consts::TAU).abs() < 1e-9);
     assert_eq!(v["converged"], Value::Bool(true));
     assert!((f64_at(&v, "max_turn_rad_per_m") - 2.0 / 0.07).abs() < ROUNDING);
+    let eff = f64_at(&v, "effective_max_turn_rad_per_m");
+    assert!(eff <= 2.0 / 0.07 && eff >= 0.98 * 2.0 / 0.07, "{eff}");
     for k in ["s_m", "t_s", "x_m", "y_m", "alpha_rad"] {
         assert!(v["bottleneck"][k].is_f64(), "bottleneck.{k}");
     }
@@ -441,4 +447,75 @@ fn run_accepts_the_new_controllers() {
         assert_eq!(s["status"], Value::String("completed".into()), "{c}");
         assert_eq!(s["scenario"]["controller"]["kind"], Value::String(c.into()));
     }
+}
+
+/// `min |S|` by IK (the geometry layer alone, not the corridor's kernel) along the paper's
+/// circle, at `n` points, for the orientation profile `alpha(s)`; 0 where a pose is out of
+/// reach or S changes sign.
+fn min_abs_s_along_the_paper_circle(n: usize, alpha: impl Fn(f64) -> f64) -> f64 {
+    let m = Manipulator::paper();
+    let (cx, cy, r) = (0.23 + 0.07, 0.20, 0.07);
+    let len = std::f64::consts::TAU * r;
+    let mut worst = f64::INFINITY;
+    for k in 0..n {
+        let s = len * k as f64 / (n - 1) as f64;
+        // clockwise from the leftmost point
+        let th = std::f64::consts::PI - s / r;
+        let pose = Pose {
+            x_m: cx + r * th.cos(),
+            y_m: cy + r * th.sin(),
+            alpha_rad: alpha(s),
+        };
+        let v = inverse_kinematics(&m, &pose, WorkingMode::PAPER)
+            .map(|q| rrr3_geometry::closure::singularity_s(&rrr3_geometry::Trig::new(&q)))
+            .map_or(0.0, |s| if s > 0.0 { s } else { 0.0 });
+        worst = worst.min(v);
+    }
+    worst
+}
+
+#[test]
+fn a_slow_turn_is_honoured_and_beats_the_fixed_orientation() {
+    // At ρ = 3 rad/m the old grid moved 0 cells per sample and answered the fixed-orientation
+    // margin. Now the bound applied is within 2 % of 3 and the margin is above it.
+    let out = rrr3(&["corridor", "--json", "--max-turn-rad-per-m", "3"]);
+    assert_eq!(out.status.code(), Some(0));
+    let v = stdout_json(&out);
+    let eff = f64_at(&v, "effective_max_turn_rad_per_m");
+    assert!(eff <= 3.0 && eff >= 0.98 * 3.0, "{eff}");
+    let margin = f64_at(&v, "margin");
+    let fixed = f64_at(&v, "fixed_orientation_min_abs_s");
+    // An independent brute force over a family of admissible profiles (turn at ρ = 3 to a,
+    // hold, turn back at ρ to b from s_d, hold), by IK alone: the best of them beats α held
+    // at 0, so a slow turn does help here, and the corridor finds at least as much.
+    let rho = 3.0;
+    let mut best = f64::NEG_INFINITY;
+    for ia in -10..=10 {
+        let a = 0.02 * ia as f64;
+        for isd in 0..=10 {
+            let s_d = 0.04 * isd as f64;
+            for ib in -4..=4 {
+                let b = 0.05 * ib as f64;
+                let profile = |s: f64| {
+                    let up = (rho * s).min(a.abs()) * a.signum();
+                    if s <= s_d {
+                        up
+                    } else {
+                        let at = (rho * s_d).min(a.abs()) * a.signum();
+                        let turn = rho * (s - s_d);
+                        at + (b - at).clamp(-turn, turn)
+                    }
+                };
+                best = best.max(min_abs_s_along_the_paper_circle(400, profile));
+            }
+        }
+    }
+    let held = min_abs_s_along_the_paper_circle(400, |_| 0.0);
+    assert!((held - fixed).abs() < 1e-3, "{held} vs {fixed}");
+    assert!(best > fixed + 0.002, "brute force {best} vs fixed {fixed}");
+    assert!(margin > fixed + 0.002, "corridor {margin} vs fixed {fixed}");
+    assert!(
+        margin >= best - 0.002,
+        "corridor {margin} vs brute force {best}"
+    );
 }
