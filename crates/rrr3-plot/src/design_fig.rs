@@ -129,7 +129,7 @@ impl Painter for Front<'_> {
     fn paint<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<(), DB> {
         root.fill(&WHITE)?;
         let area = title_block(root, &self.f.title, &self.f.subtitle)?;
-        let (body, legend) = area.split_vertically(area.dim_in_pixel().1 as i32 - 34);
+        let (body, legend) = area.split_vertically(area.dim_in_pixel().1 as i32 - 50);
         let all = || {
             self.f
                 .designs
@@ -207,7 +207,7 @@ impl Painter for Front<'_> {
             (Key::Patch(BASELINE), "the scenario's robot".to_string()),
             (Key::Patch(BEST), "best margin".to_string()),
         ];
-        legend_strip(&legend, &keys, 4)?;
+        legend_strip(&legend, &keys, 2)?;
         Ok(())
     }
 }
