@@ -4,11 +4,15 @@
 //! manipulator's workspace at α = 0.3196 rad (the paper's fig. 9b) in the paper's working
 //! mode: 160 000 closed-form IK evaluations (the `OrientationIk` kernel), the unreachable
 //! nodes marked `None`; and `zero_contour_400x400_paper`, the S = 0 curves of that grid by
-//! marching squares; `corridor_paper`, the orientation corridor of the paper's circle on a
-//! 400 × 720 grid (path samples × orientations per turn, ρ = 2/R) — 288 000 IK evaluations,
-//! the bottleneck programme and its ridge-following second pass, and the back-tracking —
-//! (target ≤ 20 ms); `corridor_paper_checked`, the same with the check at twice the
-//! resolution that `rrr3 corridor` runs.
+//! marching squares; `corridor_paper`, the orientation corridor of the paper's circle at
+//! ρ = 2/R on the default grid (400 path samples × 799 orientation cells of ρΔs/4, one
+//! periodic turn): |S| at the cells a profile reaches, a path point at a time over a column
+//! of orientations, the bottleneck pass, the ridge-following second pass, the back-tracking
+//! and the profile by IK; `corridor_margin_paper`, the margin alone (the value pass, two
+//! rows of memory: what a design study asks for); `corridor_paper_checked`, the solve with
+//! the check on the finer, different grid (639 × 1598, w = 5) that `rrr3 corridor` runs.
+
+mod common;
 
 use std::hint::black_box;
 
@@ -41,29 +45,14 @@ fn analysis(c: &mut Criterion) {
     g.bench_function("zero_contour_400x400_paper", |b| {
         b.iter(|| contours(black_box(&grid), 0.0))
     });
-    let reference = rrr3::control::Reference::paper_circle();
-    let mut opts = rrr3::analysis::CorridorOptions::new(0.0);
-    opts.max_turn_rad_per_m = 2.0 / 0.07;
-    g.bench_function("corridor_paper", |b| {
-        b.iter(|| {
-            rrr3::analysis::corridor_grid(
-                black_box(&m),
-                WorkingMode::PAPER,
-                black_box(&reference),
-                black_box(&opts),
-            )
-        })
+    let c = common::CorridorCase::new();
+    g.bench_function("corridor_paper", |b| b.iter(|| c.corridor_paper()));
+    g.bench_function("corridor_margin_paper", |b| {
+        b.iter(|| c.corridor_margin_paper())
     });
     g.sample_size(10);
     g.bench_function("corridor_paper_checked", |b| {
-        b.iter(|| {
-            rrr3::analysis::corridor(
-                black_box(&m),
-                WorkingMode::PAPER,
-                black_box(&reference),
-                black_box(&opts),
-            )
-        })
+        b.iter(|| c.corridor_paper_checked())
     });
     g.finish();
 }

@@ -38,6 +38,13 @@ fn run(case: &str, n: usize) -> Result<(), String> {
         "sim/closed_loop_step_rk4" => go!(common::ClosedLoop::new(), closed_loop_step_rk4),
         "sim/paper_scenario" => go!(common::ClosedLoop::new(), paper_scenario),
         "sim/sweep_100" => go!(common::Sweep::new(), sweep_100),
+        "analysis/corridor_paper" => go!(common::CorridorCase::new(), corridor_paper),
+        "analysis/corridor_paper_checked" => {
+            go!(common::CorridorCase::new(), corridor_paper_checked)
+        }
+        "analysis/corridor_margin_paper" => {
+            go!(common::CorridorCase::new(), corridor_margin_paper)
+        }
         _ => return Err(format!("unknown case {case:?}")),
     }
     Ok(())

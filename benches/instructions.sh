@@ -36,7 +36,10 @@ for spec in \
   "step/step_fk_dynamics 2000" \
   "step/step_fk_dynamics_from 2000" \
   "sim/closed_loop_step_rk4 500" \
-  "sim/paper_scenario 1"; do
+  "sim/paper_scenario 1" \
+  "analysis/corridor_paper 5" \
+  "analysis/corridor_paper_checked 2" \
+  "analysis/corridor_margin_paper 5"; do
   set -- $spec
   [[ "$1" == "$filter"* ]] && case_count "$1" "$2"
 done
@@ -57,4 +60,11 @@ if [[ "cli/run_per_step" == "$filter"* ]]; then
   long=$(collected "$rrr3" run --no-plots --quiet --duration 0.3 --out "$out/b")
   rm -rf "$out"
   echo "cli/run_per_step $(( (long - short + 1000) / 2000 ))"
+fi
+
+# The whole `rrr3 corridor --json` of the paper's scenario (ρ = 30 rad/m), start-up included.
+if [[ "cli/corridor_json" == "$filter"* ]]; then
+  cargo build --release -p rrr3-cli --quiet
+  rrr3="${CARGO_TARGET_DIR:-target}/release/rrr3"
+  echo "cli/corridor_json $(collected "$rrr3" corridor --json)"
 fi

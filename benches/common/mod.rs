@@ -317,3 +317,62 @@ impl Sweep {
         rows.len()
     }
 }
+
+/// `analysis/corridor_*`: the orientation corridor of the paper's circle at ρ = 2/R
+/// (28.6 rad/m) and the default grid (400 path samples, cells of at most 0.5°).
+pub struct CorridorCase {
+    pub manipulator: rrr3::geometry::Manipulator,
+    pub reference: rrr3::control::Reference,
+    pub opts: rrr3::analysis::CorridorOptions,
+}
+
+impl CorridorCase {
+    pub fn new() -> Self {
+        let mut opts = rrr3::analysis::CorridorOptions::new(0.0);
+        opts.max_turn_rad_per_m = 2.0 / 0.07;
+        Self {
+            manipulator: rrr3::geometry::Manipulator::paper(),
+            reference: rrr3::control::Reference::paper_circle(),
+            opts,
+        }
+    }
+
+    /// One solve with its profile (`corridor_grid`).
+    #[inline]
+    pub fn corridor_paper(&self) -> f64 {
+        rrr3::analysis::corridor_grid(
+            black_box(&self.manipulator),
+            rrr3::geometry::WorkingMode::PAPER,
+            black_box(&self.reference),
+            black_box(&self.opts),
+        )
+        .expect("valid options")
+        .margin
+    }
+
+    /// The solve and its check on the finer grid (`corridor`, what `rrr3 corridor` runs).
+    #[inline]
+    pub fn corridor_paper_checked(&self) -> f64 {
+        rrr3::analysis::corridor(
+            black_box(&self.manipulator),
+            rrr3::geometry::WorkingMode::PAPER,
+            black_box(&self.reference),
+            black_box(&self.opts),
+        )
+        .expect("valid options")
+        .margin_fine
+    }
+
+    /// The margin alone (`corridor_margin`: the value pass, no profile), what a design
+    /// study asks thousands of times.
+    #[inline]
+    pub fn corridor_margin_paper(&self) -> f64 {
+        rrr3::analysis::corridor_margin(
+            black_box(&self.manipulator),
+            rrr3::geometry::WorkingMode::PAPER,
+            black_box(&self.reference),
+            black_box(&self.opts),
+        )
+        .expect("valid options")
+    }
+}

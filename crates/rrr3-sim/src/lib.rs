@@ -8,11 +8,13 @@
 //! [`Record`]s and a [`StopReason`]. Scenarios are TOML files ([`Scenario`], the commented
 //! template [`PAPER_TEMPLATE`]); a scenario key can be set from outside the file through the
 //! same parser ([`Scenario::set`]). Runs are written as `timeseries.csv` and `summary.json`
-//! ([`write_csv`], [`write_summary`], [`summary_json`], columns [`CSV_COLUMNS`]). [`sweep()`]
+//! ([`write_csv`], [`write_summary`], [`summary_json`], columns [`CSV_COLUMNS`]); a corridor
+//! as [`corridor_json`] and `corridor.csv` ([`write_corridor_csv`]). [`sweep()`]
 //! runs a scenario over a range of one parameter ([`SweepParam`]), and [`run_grid`] over the
 //! grid of values of any keys, split into deterministic shards for many machines ([`Shard`]).
 //! Errors are [`SimError`]. The integrator and the stop conditions: `docs/model.md` §9.
 
+mod corridor_out;
 mod error;
 mod grid;
 mod output;
@@ -27,6 +29,7 @@ mod runner;
 mod scenario;
 mod sweep;
 
+pub use corridor_out::{CORRIDOR_CSV_COLUMNS, corridor_json, write_corridor_csv};
 pub use error::SimError;
 pub use grid::{Grid, GridAxis, GridRow, MAX_GRID_POINTS, Shard, run_grid, run_grid_with_progress};
 pub use output::summary_json;

@@ -1,16 +1,15 @@
 //! `rrr3 corridor`: does an orientation profile exist that takes the path through, and with
 //! what margin?
 
-use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, Result, bail};
-use rrr3_analysis::corridor::{Corridor, CorridorGrid};
+use rrr3_analysis::corridor::Corridor;
 use rrr3_analysis::path_map_degrees;
 use rrr3_geometry::WorkingMode;
 use rrr3_plot::{Formats, PathTrace, RunData, corridor_map_spec, write_corridor_figure};
-use serde_json::json;
+use rrr3_sim::{corridor_json, write_corridor_csv};
 
 use crate::common::{ScenarioParts, load_scenario, run_distances};
 
@@ -46,59 +45,6 @@ pub(crate) struct CorridorArgs {
     /// PNG only (no SVG).
     #[arg(long)]
     png_only: bool,
-}
-
-fn write_profile_csv(path: &std::path::Path, g: &CorridorGrid) -> Result<()> {
-    let f = std::fs::File::create(path).with_context(|| format!("writing {}", path.display()))?;
-    let mut w = std::io::BufWriter::new(f);
-    writeln!(w, "s_m,t_s,x_m,y_m,alpha_rad,abs_s")?;
-    let mut buf = ryu::Buffer::new();
-    let mut line = String::with_capacity(6 * 24);
-    for p in &g.profile {
-        line.clear();
-        for (k, v) in [p.s_m, p.t_s, p.x_m, p.y_m, p.alpha_rad, p.abs_s]
-            .iter()
-            .enumerate()
-        {
-            if k > 0 {
-                line.push(',');
-            }
-            line.push_str(buf.format_finite(if v.is_finite() { *v } else { 0.0 }));
-        }
-        writeln!(w, "{line}")?;
-    }
-    w.flush()?;
-    Ok(())
-}
-
-fn json_of(c: &Corridor) -> serde_json::Value {
-    let g = &c.coarse;
-    let b = g.bottleneck;
-    json!({
-        "feasible": g.feasible,
-        "margin": g.margin,
-        "bottleneck": {
-            "s_m": b.s_m,
-            "t_s": b.t_s,
-            "x_m": b.x_m,
-            "y_m": b.y_m,
-            "alpha_rad": b.alpha_rad,
-        },
-        "fixed_orientation_min_abs_s": g.fixed_orientation_min_abs_s,
-        "grid": g.grid,
-        "max_turn_rad_per_m": c.max_turn_rad_per_m,
-        "effective_max_turn_rad_per_m": g.spec.effective_max_turn_rad_per_m,
-        "alpha_step_rad": g.spec.alpha_step_rad,
-        "path_step_m": g.spec.path_step_m,
-        "periodic": g.spec.periodic,
-        "converged": c.converged,
-        "margin_fine": c.margin_fine,
-        "grid_fine": [c.fine.path_samples, c.fine.alpha_columns],
-        "window_cells": g.window_cells,
-        "window_cells_fine": c.fine.window_cells,
-        "effective_max_turn_fine_rad_per_m": c.fine.effective_max_turn_rad_per_m,
-        "start_sign_of_s": g.start_sign,
-    })
 }
 
 fn print_summary(c: &Corridor, name: &str, mode: WorkingMode) {
@@ -196,14 +142,14 @@ pub(crate) fn cmd_corridor(a: &CorridorArgs) -> Result<ExitCode> {
     let c = sc.corridor(&base)?;
     let mode = sc.working_mode()?;
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&json_of(&c))?);
+        println!("{}", serde_json::to_string_pretty(&corridor_json(&c))?);
     } else {
         print_summary(&c, &sc.name, mode);
     }
     if let Some(dir) = &a.out {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("creating output directory {}", dir.display()))?;
-        write_profile_csv(&dir.join("corridor.csv"), &c.coarse)?;
+        write_corridor_csv(&dir.join("corridor.csv"), &c.coarse)?;
         let run = match &a.run {
             Some(d) => Some(RunData::read_dir(d)?),
             None => None,

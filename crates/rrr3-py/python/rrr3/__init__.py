@@ -35,6 +35,7 @@ from ._rrr3 import (
     RunResult,
     Scenario,
     __version__,
+    corridor,
     det_j_eta_phi,
     dp_dtheta,
     ds_dtheta,
@@ -44,6 +45,7 @@ from ._rrr3 import (
     j1,
     j_phi_theta,
     j_q_theta,
+    s_map,
 )
 from ._sweep import sweep
 
@@ -63,6 +65,7 @@ __all__ = [
     "SingularError",
     "UnreachableError",
     "__version__",
+    "corridor",
     "det_j_eta_phi",
     "dp_dtheta",
     "ds_dtheta",
@@ -72,5 +75,6 @@ __all__ = [
     "j1",
     "j_phi_theta",
     "j_q_theta",
+    "s_map",
     "sweep",
 ]

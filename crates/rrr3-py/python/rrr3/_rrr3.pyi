@@ -271,3 +271,18 @@ def _sweep(scenario: Scenario, axes: Sequence[Tuple[str, Sequence[Any]]],
            threads: int = 0) -> List[Dict[str, Any]]: ...
 
 def _grid_len(axes: Sequence[Tuple[str, Sequence[Any]]]) -> int: ...
+
+def corridor(scenario: Scenario, max_turn_rad_per_m: Optional[float] = None) -> Dict[str, Any]:
+    """The orientation corridor of the scenario's path (``rrr3 corridor``; GIL released):
+    the fields of ``rrr3 corridor --json`` (``feasible``, ``margin``, ``bottleneck``,
+    ``fixed_orientation_min_abs_s``, ``grid``, ``max_turn_rad_per_m``,
+    ``effective_max_turn_rad_per_m``, ``converged``, ``margin_fine``, ``grid_fine``, ...),
+    ``profile`` (numpy arrays ``s_m``, ``t_s``, ``x_m``, ``y_m``, ``alpha_rad``, ``abs_s``)
+    and ``map`` (``s_m``, ``alpha_rad``, ``abs_s`` of shape (len(alpha_rad), len(s_m)),
+    NaN where blocked). ``max_turn_rad_per_m`` overrides ``corridor.max_turn_rad_per_m``.
+    Raises ``ScenarioError`` naming a bad key."""
+
+def s_map(manipulator: Manipulator, mode: str, xs: ArrayLike, ys: ArrayLike,
+          alpha: float) -> npt.NDArray[np.float64]:
+    """S at centroids (xs, ys) (arrays of one shape) at orientation alpha in working mode
+    ``mode``; NaN where out of reach. The shape of xs."""
