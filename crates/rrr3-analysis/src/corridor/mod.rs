@@ -437,22 +437,48 @@ fn path_length(reference: &Reference) -> f64 {
     reference.segments().iter().map(|s| s.path.length()).sum()
 }
 
-/// Time at which the reference reaches distance `d` (bisection on the monotone time law).
+/// Time at which the reference reaches distance `d`: the root of the monotone
+/// `path_distance_at(t) − d` by the Illinois variant of regula falsi (bracketing, so it
+/// cannot leave `[0, T]`; about ten evaluations where bisection took sixty), to a bracket of
+/// four ulps of `T` or a residual of `1e-15` m.
 fn time_at_distance(reference: &Reference, d: f64) -> f64 {
     let t_end = reference.duration_s();
-    let (mut lo, mut hi) = (0.0, t_end);
-    if path_distance_at(reference, 0.0) >= d {
+    let f = |t: f64| path_distance_at(reference, t) - d;
+    let (mut a, mut b) = (0.0, t_end);
+    let (mut fa, mut fb) = (f(a), f(b));
+    if fa >= 0.0 {
         return 0.0;
     }
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        if path_distance_at(reference, mid) < d {
-            lo = mid;
+    if fb <= 0.0 {
+        return t_end;
+    }
+    let mut side = 0i8;
+    for _ in 0..100 {
+        if b - a <= 4.0 * f64::EPSILON * t_end {
+            break;
+        }
+        let c = (a * fb - b * fa) / (fb - fa);
+        // Rounding can put the secant point on (or past) an end: bisect instead.
+        let c = if c > a && c < b { c } else { 0.5 * (a + b) };
+        let fc = f(c);
+        if fc.abs() <= 1e-15 {
+            return c;
+        }
+        if fc > 0.0 {
+            (b, fb) = (c, fc);
+            if side == 1 {
+                fa *= 0.5;
+            }
+            side = 1;
         } else {
-            hi = mid;
+            (a, fa) = (c, fc);
+            if side == -1 {
+                fb *= 0.5;
+            }
+            side = -1;
         }
     }
-    hi
+    b
 }
 
 /// The grid of a corridor solve at `opts` (no solve): what [`corridor_grid`] would build.
@@ -666,4 +692,25 @@ pub fn corridor(
         coarse,
         max_turn_rad_per_m: opts.max_turn_rad_per_m,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn time_at_distance_inverts_the_time_law() {
+        let r = Reference::paper_circle();
+        let t_end = r.duration_s();
+        for k in 0..=200 {
+            let t = t_end * k as f64 / 200.0;
+            let d = path_distance_at(&r, t);
+            let back = time_at_distance(&r, d);
+            // The cubic time law is flat at both ends (ds/dt = 0), where distance pins time
+            // down only to about √(1e-15/s̈); elsewhere to rounding.
+            let tol = if k < 5 || k > 195 { 1e-6 } else { 1e-11 };
+            assert!((back - t).abs() <= tol * t_end, "t {t}: {back}");
+            assert!((path_distance_at(&r, back) - d).abs() <= 1e-14, "t {t}");
+        }
+    }
 }
