@@ -299,47 +299,58 @@ pub fn run_grid_with_progress(
         .clone()
         .map(|i| grid.scenario(base, i)?.build(base_dir))
         .collect::<Result<Vec<_>, _>>()?;
-    let threads = match threads {
-        0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
-        n => n,
-    }
-    .min(sims.len())
-    .max(1);
     let next = AtomicUsize::new(0);
     let done: Mutex<Vec<(usize, Summary)>> = Mutex::new(Vec::with_capacity(sims.len()));
-    std::thread::scope(|scope| {
-        for _ in 0..threads {
-            scope.spawn(|| {
-                loop {
-                    if interrupt.is_some_and(|f| f.load(Ordering::Relaxed)) {
-                        break;
-                    }
-                    let k = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(sim) = sims.get(k) else { break };
-                    let opts = crate::RunOptions {
-                        keep: crate::KeepRecords::None,
-                        interrupt,
-                        ..crate::RunOptions::keep_all()
-                    };
-                    // No sink: nothing can fail.
-                    let Ok(run) = sim.run_with(opts) else {
-                        continue;
-                    };
-                    if matches!(run.stop, crate::StopReason::Interrupted { .. }) {
-                        // Cut off by the interrupt: not a row.
-                        break;
-                    }
-                    let summary = Summary::of(&run);
-                    on_done(range.start + k, &summary);
-                    // A poisoned lock means another worker panicked (a bug); its panic is
-                    // re-raised by the scope, so the rows here are never returned.
-                    if let Ok(mut d) = done.lock() {
-                        d.push((k, summary));
-                    }
-                }
-            });
+    let work = || {
+        loop {
+            if interrupt.is_some_and(|f| f.load(Ordering::Relaxed)) {
+                break;
+            }
+            let k = next.fetch_add(1, Ordering::Relaxed);
+            let Some(sim) = sims.get(k) else { break };
+            let opts = crate::RunOptions {
+                keep: crate::KeepRecords::None,
+                interrupt,
+                ..crate::RunOptions::keep_all()
+            };
+            // No sink: nothing can fail.
+            let Ok(run) = sim.run_with(opts) else {
+                continue;
+            };
+            if matches!(run.stop, crate::StopReason::Interrupted { .. }) {
+                // Cut off by the interrupt: not a row.
+                break;
+            }
+            let summary = Summary::of(&run);
+            on_done(range.start + k, &summary);
+            // A poisoned lock means another worker panicked (a bug); its panic is
+            // re-raised by the scope, so the rows here are never returned.
+            if let Ok(mut d) = done.lock() {
+                d.push((k, summary));
+            }
         }
-    });
+    };
+    // Without the `threads` feature (on by default; wasm32-unknown-unknown cannot spawn
+    // threads) the points run one after the other on the caller's thread.
+    #[cfg(feature = "threads")]
+    {
+        let threads = match threads {
+            0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+            n => n,
+        }
+        .min(sims.len())
+        .max(1);
+        std::thread::scope(|scope| {
+            for _ in 0..threads {
+                scope.spawn(&work);
+            }
+        });
+    }
+    #[cfg(not(feature = "threads"))]
+    {
+        let _ = threads;
+        work();
+    }
     let mut done = done.into_inner().unwrap_or_else(|e| e.into_inner());
     done.sort_unstable_by_key(|(k, _)| *k);
     Ok(done

@@ -11,7 +11,6 @@
 //! does not grow with its length unless the caller keeps every record.
 
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Instant;
 
 use nalgebra::{Matrix2x3, Matrix3, RowVector3, SVector, Vector2, Vector3};
 use rrr3_control::{
@@ -400,7 +399,8 @@ pub struct RunResult {
     pub stats: RunStats,
     /// Why the run stopped.
     pub stop: StopReason,
-    /// Wall-clock time of the integration, seconds.
+    /// Wall-clock time of the integration, seconds; NaN (not measured) without the
+    /// `wall-clock` feature.
     pub wall_time_s: f64,
     /// Integrator steps taken (accepted).
     pub steps: usize,
@@ -1387,7 +1387,7 @@ impl Simulation {
     /// # Errors
     /// Only the sink's: the first error it returns ends the run.
     pub fn run_with(&self, opts: RunOptions<'_>) -> Result<RunResult, SimError> {
-        let clock = Instant::now();
+        let clock = WallClock::start();
         let RunOptions {
             keep,
             sink,
@@ -1413,7 +1413,7 @@ impl Simulation {
             records_written: rec.written,
             stats: rec.stats,
             stop,
-            wall_time_s: clock.elapsed().as_secs_f64(),
+            wall_time_s: clock.elapsed_s(),
             steps,
             rejected_steps,
             evaluations,
@@ -1817,5 +1817,32 @@ impl Simulation {
             }
         }
         Ok(StopReason::Completed)
+    }
+}
+
+/// The integration's wall clock. `std::time::Instant::now` panics on
+/// wasm32-unknown-unknown, which has no clock in std: without the `wall-clock` feature (on by
+/// default; the WebAssembly build leaves it off and times the run in JavaScript) nothing is
+/// measured and the time reads NaN.
+#[derive(Clone, Copy)]
+struct WallClock {
+    #[cfg(feature = "wall-clock")]
+    start: std::time::Instant,
+}
+
+impl WallClock {
+    fn start() -> Self {
+        Self {
+            #[cfg(feature = "wall-clock")]
+            start: std::time::Instant::now(),
+        }
+    }
+
+    fn elapsed_s(&self) -> f64 {
+        #[cfg(feature = "wall-clock")]
+        let t = self.start.elapsed().as_secs_f64();
+        #[cfg(not(feature = "wall-clock"))]
+        let t = f64::NAN;
+        t
     }
 }
