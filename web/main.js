@@ -278,6 +278,7 @@ function setSession(session, { keepText = false, resetPose = true } = {}) {
   fitView();
   if (resetPose) {
     const [x, y, a] = state.mech.start;
+    if (!state.pose) state.pose = { x, y, alpha: a };
     if (!tryPose(x, y, a, session.workingMode)) {
       // the start is not reachable: show the refusal, keep a pose to draw around
       state.pose = { x, y, alpha: a };

@@ -27,7 +27,7 @@ function close(a, b, rel, what) {
 
 /** `rrr3 ik --pose X,Y,A --mode M --json` (null when the mode cannot reach the pose). */
 function nativeIk(x, y, a, mode) {
-  const r = rrr3(['ik', '--pose', `${x},${y},${a}`, '--mode', mode, '--json']);
+  const r = rrr3(['ik', `--pose=${x},${y},${a}`, `--mode=${mode}`, '--json']);
   return r.status === 0 ? JSON.parse(r.stdout) : null;
 }
 
@@ -95,7 +95,7 @@ test('the mode picker moves the legs to the angles `rrr3 ik` gives', async () =>
   let reached = 0;
   for (const mode of modes) {
     const before = await page.evaluate(() => window.rrr3.state.mode);
-    await page.check(`input[name=mode][value="${mode}"]`);
+    await page.click(`input[name=mode][value="${mode}"]`);
     const native = nativeIk(x, y, a, mode);
     if (native === null) {
       assert.equal(await page.getAttribute('#refusal', 'data-refused'), 'true', `${mode} refused`);
@@ -172,7 +172,7 @@ test('the URL round-trips a scenario and the view', async () => {
   await page.selectOption('#controller', 'barrier');
   await page.fill('#k-num', '77.5');
   await page.dispatchEvent('#k-num', 'change');
-  await page.check('input[name=mode][value="+-+"]');
+  await page.click('input[name=mode][value="+-+"]');
   const toml = await page.evaluate(() => window.rrr3.state.session.toToml());
   assert.match(toml, /kind = "barrier"/);
   const pose = await page.evaluate(() => window.rrr3.state.pose);

@@ -22,13 +22,14 @@ use std::path::Path;
 
 use js_sys::Float64Array;
 use rrr3_analysis::{
-    Grid, PathMapSpec, Polyline, Region, atlas_grid, contours, path_distances_at,
-    path_map_degrees, path_polyline,
+    Grid, PathMapSpec, Polyline, Region, atlas_grid, contours, path_distances_at, path_map_degrees,
+    path_polyline,
 };
 use rrr3_control::Reference;
 use rrr3_geometry::nalgebra::Vector3;
 use rrr3_geometry::{
-    Configuration, Manipulator, Pose, Trig, WorkingMode, closure, inverse_kinematics, platform_vertices,
+    Configuration, Manipulator, Pose, Trig, WorkingMode, closure, inverse_kinematics,
+    platform_vertices,
 };
 use rrr3_sim::{CSV_COLUMNS, CsvWriter, Record, Scenario, Summary, record_row, summary_json};
 use serde_json::json;
@@ -295,7 +296,10 @@ impl Session {
     /// 10° beyond the profile, the bottleneck and `run_alpha_rad` (the α a run took; may be
     /// empty), as `rrr3 corridor --run` frames its figure.
     pub fn corridor(&self, run_alpha_rad: &[f64]) -> Result<CorridorView, JsError> {
-        let c = self.scenario.corridor(Path::new(BASE_DIR)).map_err(js_err)?;
+        let c = self
+            .scenario
+            .corridor(Path::new(BASE_DIR))
+            .map_err(js_err)?;
         let g = &c.coarse;
         let mut lo = -180f64;
         let mut hi = 180f64;
