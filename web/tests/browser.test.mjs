@@ -19,9 +19,10 @@ after(async () => {
   await server?.close();
 });
 
-/** `a` equals `b` to `rel` relative (absolute near zero). */
-function close(a, b, rel, what) {
-  const tol = rel * Math.max(Math.abs(a), Math.abs(b), 1e-300);
+/** `a` equals `b` to `rel` relative to the larger of |a|, |b| and `scale`. */
+function close(a, b, rel, what, scale = 0) {
+  const tol = rel * Math.max(Math.abs(a), Math.abs(b), scale, 1e-300);
+  console.log(`# ${what}: page ${a}, rrr3 ${b}, relative difference ${Math.abs(a - b) / Math.max(Math.abs(a), Math.abs(b), 1e-300)}`);
   assert.ok(Math.abs(a - b) <= tol, `${what}: page ${a} vs rrr3 ${b} (|Δ| = ${Math.abs(a - b)}, allowed ${tol})`);
 }
 
@@ -32,6 +33,10 @@ function nativeIk(x, y, a, mode) {
 }
 
 const SUMMARY_FIELDS = ['t_end_s', 's_min_abs', 'alpha_min_rad', 'alpha_max_rad', 'e_max_m'];
+// The tracking error of a run that tracks exactly is rounding (3e-14 m in the paper's run), and
+// the last bits of wasm's libm and glibc's differ: e_max_m is compared to 1e-9 relative to
+// the larger of itself and the path's radius (0.07 m), i.e. to 7e-11 m, not to 1e-23 m.
+const SCALE = { e_max_m: 0.07 };
 
 async function runOnPage(page) {
   await page.evaluate(() => { delete document.getElementById('run-status').dataset.status; });
@@ -45,7 +50,7 @@ async function runOnPage(page) {
 function compareSummary(page, native, what) {
   assert.equal(page.status, native.status, `${what}: status`);
   assert.equal(page.stop_reason, native.stop_reason, `${what}: stop_reason`);
-  for (const k of SUMMARY_FIELDS) close(page[k], native[k], 1e-9, `${what}: ${k}`);
+  for (const k of SUMMARY_FIELDS) close(page[k], native[k], 1e-9, `${what}: ${k}`, SCALE[k] ?? 0);
 }
 
 test('the page loads with no console error or warning', async () => {
