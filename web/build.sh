@@ -7,6 +7,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
 export CARGO_TERM_COLOR=never
+# The workspace's target/ (crates/rrr3-wasm/.cargo/config.toml points there too); a
+# CARGO_TARGET_DIR given from outside moves both (a cold build measured on its own).
+target=${CARGO_TARGET_DIR:-$root/target}
 
 if command -v rustup >/dev/null 2>&1 &&
     ! rustup target list --installed | grep -qx wasm32-unknown-unknown; then
@@ -18,7 +21,7 @@ fi
 version=$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/version = |"/, ""); print; exit }' \
     crates/rrr3-wasm/Cargo.lock)
 [ -n "$version" ] || { echo "no wasm-bindgen in crates/rrr3-wasm/Cargo.lock" >&2; exit 1; }
-bindgen_root=target/wasm-bindgen-cli
+bindgen_root=$target/wasm-bindgen-cli
 bindgen=$bindgen_root/bin/wasm-bindgen
 if ! [ -x "$bindgen" ] || [ "$("$bindgen" --version | awk '{print $2}')" != "$version" ]; then
     echo "== cargo install wasm-bindgen-cli $version into $bindgen_root"
@@ -33,7 +36,7 @@ echo "== npm ci (web/)"
 
 echo "== cargo build --profile wasm --target wasm32-unknown-unknown (crates/rrr3-wasm)"
 (cd crates/rrr3-wasm && cargo build --locked --profile wasm --target wasm32-unknown-unknown)
-wasm=target/wasm32-unknown-unknown/wasm/rrr3_wasm.wasm
+wasm=$target/wasm32-unknown-unknown/wasm/rrr3_wasm.wasm
 
 dist=web/dist
 rm -rf "$dist"

@@ -73,13 +73,19 @@ function fitView() {
 
 // ---------------------------------------------------------------------------------------
 // The |S|(x, y) map at the current α
+/** The α shown: the replayed record's, or the live pose's. */
+function shownAlpha() {
+  return state.frame !== null && state.run ? state.run.columns.alpha_rad[state.frame] : state.pose.alpha;
+}
+
 function computeMap() {
-  const { session, pose, mode } = state;
+  const { session, mode } = state;
+  const alpha = shownAlpha();
   const t0 = performance.now();
-  const m = session.sMap(pose.alpha, MAP_N, mode);
+  const m = session.sMap(alpha, MAP_N, mode);
   const map = {
     nx: m.nx, ny: m.ny, region: m.region, values: m.values, zero: m.zeroCurves,
-    maxAbs: m.maxAbs, alpha: pose.alpha, mode, ms: performance.now() - t0,
+    maxAbs: m.maxAbs, alpha, mode, ms: performance.now() - t0,
   };
   m.free();
   state.map = map;
@@ -211,7 +217,10 @@ function draw() {
   g.save(); g.strokeStyle = '#1d2330'; g.lineWidth = 2;
   g.beginPath(); g.moveTo(sx, sy); g.lineTo(sx + 0.1 * view.scale, sy); g.stroke();
   g.fillStyle = '#1d2330'; g.font = '12px system-ui'; g.fillText('0.1 m', sx, sy - 6);
-  g.fillText(`α = ${fmt(state.pose.alpha * DEG, 1)}°, mode ${state.mode}`, sx, 18);
+  const replay = state.frame !== null && state.run;
+  g.fillText(replay
+    ? `replay: t = ${fmt(state.run.columns.t_s[state.frame], 3)} s, α = ${fmt(shownAlpha() * DEG, 1)}°, mode ${state.mode} (drag to leave)`
+    : `α = ${fmt(state.pose.alpha * DEG, 1)}°, mode ${state.mode}`, sx, 18);
   g.restore();
 }
 
@@ -247,7 +256,7 @@ function tryPose(x, y, alpha, mode = state.mode) {
     draw();
     return false;
   }
-  const alphaChanged = !state.pose || alpha !== state.pose.alpha || mode !== state.mode;
+  const alphaChanged = !state.map || alpha !== state.map.alpha || mode !== state.map.mode;
   state.refused = null;
   $('refusal').textContent = '';
   $('refusal').dataset.refused = 'false';
@@ -403,11 +412,27 @@ async function doRun() {
   }
 }
 
+/** The readouts at the replayed record: what the run's CSV row holds. */
+function showFrame() {
+  const c = state.run.columns, i = state.frame;
+  const th = [c.theta1_rad[i], c.theta2_rad[i], c.theta3_rad[i]];
+  const ph = [c.phi1_rad[i], c.phi2_rad[i], c.phi3_rad[i]];
+  setCell('pose-x', `${fmt(c.x_m[i], 4)} m`, c.x_m[i]);
+  setCell('pose-y', `${fmt(c.y_m[i], 4)} m`, c.y_m[i]);
+  setCell('pose-alpha', `${fmt(c.alpha_rad[i] * DEG, 2)}°`, c.alpha_rad[i]);
+  setCell('theta', th.map((v) => fmt(v, 4)).join(', ') + ' rad', th);
+  setCell('phi', ph.map((v) => fmt(v, 4)).join(', ') + ' rad', ph);
+  setCell('s-value', fmtE(c.s[i]), c.s[i]);
+  setCell('det-value', fmtE(c.det_j_eta_phi[i]), c.det_j_eta_phi[i]);
+}
+
 function updateScrub() {
   if (!state.run) return;
   state.frame = Number($('scrub').value);
   $('scrub-out').textContent = `${fmt(state.run.columns.t_s[state.frame] ?? 0, 3)} s`;
-  draw(); drawPlots(); drawCorridor();
+  showFrame();
+  requestMap();
+  drawPlots(); drawCorridor();
 }
 
 // ---------------------------------------------------------------------------------------

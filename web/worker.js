@@ -8,7 +8,7 @@ const ready = init({ module_or_path: new URL('./pkg/rrr3_wasm_bg.wasm', import.m
 // The columns the page plots and replays (names of timeseries.csv).
 const COLUMNS = [
   't_s', 'theta1_rad', 'theta2_rad', 'theta3_rad', 'phi1_rad', 'phi2_rad', 'phi3_rad',
-  'alpha_rad', 'x_m', 'y_m', 'xd_m', 'yd_m', 's', 'tau1_nm', 'tau2_nm', 'tau3_nm',
+  'alpha_rad', 'x_m', 'y_m', 'xd_m', 'yd_m', 's', 'det_j_eta_phi', 'tau1_nm', 'tau2_nm', 'tau3_nm',
 ];
 
 function run(toml) {
