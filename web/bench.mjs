@@ -67,7 +67,7 @@ try {
   console.log(`machine: ${cpus().length} × ${cpus()[0].model}; ${version}; native: ${cli.replace(`${ROOT}/`, '')}`);
   console.log(`paper run (2.5 s, RK4 1e-4 s, 25,000 steps), ${REPEAT} each, interleaved:`);
   console.log(`  native integration (summary.json wall_time_s): min ${n.min.toFixed(1)} ms, median ${n.median.toFixed(1)} ms`);
-  console.log(`  browser (Web Worker, Session.run incl. build and summary): min ${w.min.toFixed(1)} ms, median ${w.median.toFixed(1)} ms`);
+  console.log(`  browser (Web Worker, Session.run incl. build and summary): min ${w.min.toFixed(1)} ms, median ${w.median.toFixed(1)} ms; the first, before the engine's optimising tier: ${web[0].toFixed(1)} ms`);
   console.log(`  ratio browser / native (medians): ${(w.median / n.median).toFixed(2)} (target <= 2)`);
   console.log(`|S|(x, y) map 200 x 200 with S = 0 curves (Session.sMap), 40 orientations:`);
   console.log(`  compute: median ${mc.median.toFixed(1)} ms, max ${mc.max.toFixed(1)} ms (target <= 30)`);

@@ -424,6 +424,8 @@ function showFrame() {
   setCell('phi', ph.map((v) => fmt(v, 4)).join(', ') + ' rad', ph);
   setCell('s-value', fmtE(c.s[i]), c.s[i]);
   setCell('det-value', fmtE(c.det_j_eta_phi[i]), c.det_j_eta_phi[i]);
+  $('alpha').value = String(c.alpha_rad[i] * DEG);
+  $('alpha-out').textContent = `${fmt(c.alpha_rad[i] * DEG, 1)}°`;
 }
 
 function updateScrub() {
