@@ -342,7 +342,7 @@ pub fn run_grid_with_progress(
         .max(1);
         std::thread::scope(|scope| {
             for _ in 0..threads {
-                scope.spawn(&work);
+                scope.spawn(work);
             }
         });
     }
