@@ -27,8 +27,14 @@ if ! [ -x "$bindgen" ] || [ "$("$bindgen" --version | awk '{print $2}')" != "$ve
     echo "== cargo install wasm-bindgen-cli $version into $bindgen_root"
     # --locked: the CLI's own lock file. Should a crate it pins have been yanked since the
     # release, cargo refuses it; then resolve afresh (same CLI version, compatible deps).
+    # A one-off tool that runs for seconds: built at opt-level 1 without LTO, which takes a
+    # fraction of the default release build's CPU time (the CI budget is tight).
+    export CARGO_PROFILE_RELEASE_OPT_LEVEL=1 CARGO_PROFILE_RELEASE_LTO=false \
+        CARGO_PROFILE_RELEASE_CODEGEN_UNITS=16 CARGO_PROFILE_RELEASE_DEBUG=false
     cargo install --locked --root "$bindgen_root" wasm-bindgen-cli --version "=$version" ||
         cargo install --root "$bindgen_root" wasm-bindgen-cli --version "=$version"
+    unset CARGO_PROFILE_RELEASE_OPT_LEVEL CARGO_PROFILE_RELEASE_LTO \
+        CARGO_PROFILE_RELEASE_CODEGEN_UNITS CARGO_PROFILE_RELEASE_DEBUG
 fi
 
 echo "== npm ci (web/)"
