@@ -124,19 +124,61 @@ pub(crate) fn argmax(v: &[f64]) -> (usize, f64) {
     )
 }
 
-/// The maximal runs `[a, b)` of columns where `best > −∞`: the cells some admissible profile
-/// reaches, the only ones whose value is needed.
-pub(crate) fn live_runs(best: &[f64], runs: &mut Vec<(usize, usize)>) {
-    runs.clear();
-    let mut j = 0;
-    while let Some(a) = best[j..].iter().position(|&b| b > f64::NEG_INFINITY) {
-        let a = j + a;
-        let b = best[a..]
-            .iter()
-            .position(|&b| b == f64::NEG_INFINITY)
-            .map_or(best.len(), |b| a + b);
-        runs.push((a, b));
-        j = b;
+/// The columns of a row that may be live: a circular span `start .. start + len` (mod `n`)
+/// if periodic, else `start .. start + len` within the row. Every live cell lies inside; dead
+/// cells inside are evaluated too (their `min` with `best = −∞` keeps them dead).
+#[derive(Debug, Clone, Copy)]
+struct Span {
+    start: usize,
+    len: usize,
+}
+
+impl Span {
+    /// Grown by `w` cells each side: the cells whose window reaches into this span.
+    fn dilated(self, w: usize, n: usize, periodic: bool) -> Span {
+        if periodic {
+            if self.len + 2 * w >= n {
+                Span { start: 0, len: n }
+            } else {
+                Span {
+                    start: (self.start + n - w % n) % n,
+                    len: self.len + 2 * w,
+                }
+            }
+        } else {
+            let lo = self.start.saturating_sub(w);
+            let hi = (self.start + self.len + w).min(n);
+            Span {
+                start: lo,
+                len: hi - lo,
+            }
+        }
+    }
+
+    /// The one or two column ranges it covers.
+    fn runs(self, n: usize, runs: &mut Vec<(usize, usize)>) {
+        runs.clear();
+        let end = self.start + self.len;
+        if end <= n {
+            runs.push((self.start, end));
+        } else {
+            runs.push((self.start, n));
+            runs.push((0, end - n));
+        }
+    }
+
+    /// Shrunk from both ends to the first and last cell of `row` that is live (`len = 0`:
+    /// none): two short scans, as the ends are usually live.
+    fn tightened(mut self, row: &[f64]) -> Span {
+        let n = row.len();
+        while self.len > 0 && row[self.start] == f64::NEG_INFINITY {
+            self.start = (self.start + 1) % n;
+            self.len -= 1;
+        }
+        while self.len > 0 && row[(self.start + self.len - 1) % n] == f64::NEG_INFINITY {
+            self.len -= 1;
+        }
+        self
     }
 }
 
@@ -149,7 +191,7 @@ pub(crate) struct Bottleneck {
 /// The bottleneck programme `V[i][j] = min(|S[i][j]|, max_{|j'−j| ≤ w} V[i−1][j'])`,
 /// `V[0][j_start] = |S[0][j_start]|`, values only, row by row: `row(i, runs, out)` fills the
 /// columns of `runs` of row `i` (every other column of `out` is `−∞` and stays so). Only the
-/// cells some admissible profile reaches are asked for.
+/// span from the first to the last cell some admissible profile can reach is asked for.
 pub(crate) fn bottleneck_rows(
     ns: usize,
     na: usize,
@@ -167,18 +209,23 @@ pub(crate) fn bottleneck_rows(
     if cur[j_start] == f64::NEG_INFINITY {
         return Bottleneck { outcome: Err(0) };
     }
+    // The span of the live cells of `cur`: the next row's live cells are within w of it.
+    let mut span = Span {
+        start: j_start,
+        len: 1,
+    };
     let mut best = vec![f64::NEG_INFINITY; na];
     for i in 1..ns {
         window_max(&cur, w, periodic, &mut best, &mut s);
-        live_runs(&best, &mut runs);
+        span = span.dilated(w, na, periodic);
+        span.runs(na, &mut runs);
         vals.fill(f64::NEG_INFINITY);
         row(i, &runs, &mut vals);
-        let mut top = f64::NEG_INFINITY;
         for ((c, &v), &b) in cur.iter_mut().zip(&vals).zip(&best) {
             *c = fmin(v, b);
-            top = fmax(top, *c);
         }
-        if top == f64::NEG_INFINITY {
+        span = span.tightened(&cur);
+        if span.len == 0 {
             return Bottleneck { outcome: Err(i) };
         }
     }
@@ -202,7 +249,8 @@ pub(crate) struct DpResult {
 
 /// The programme over `ns × na` stored values with start column `j_start`:
 /// `combine(value, best_predecessor)` gives a cell's score (`−∞`: dead); the start cell's
-/// predecessor score is `init`. The window maximum is the value-only one; the profile is
+/// predecessor score is `init`; `combine(v, −∞)` must be `−∞`. The window maximum is the
+/// value-only one; the profile is
 /// found afterwards by [`DpResult::backtrack`], which searches one window per row.
 pub(crate) fn dp(
     values: &[f64],
@@ -233,12 +281,10 @@ pub(crate) fn dp(
         window_max(&done[(i - 1) * na..], w, periodic, &mut best, &mut s);
         let row = &values[i * na..(i + 1) * na];
         let mut top = f64::NEG_INFINITY;
+        // `combine(v, −∞) = −∞` for both semirings (min, and a sum over finite values), so
+        // a dead predecessor needs no test.
         for ((o, &v), &b) in rest[..na].iter_mut().zip(row).zip(&best) {
-            *o = if b == f64::NEG_INFINITY {
-                f64::NEG_INFINITY
-            } else {
-                combine(v, b)
-            };
+            *o = combine(v, b);
             top = fmax(top, *o);
         }
         if top == f64::NEG_INFINITY {

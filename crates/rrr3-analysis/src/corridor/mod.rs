@@ -584,11 +584,8 @@ pub fn corridor_grid(
             // Second pass: among the profiles that keep |S| ≥ m*, the one with the largest
             // sum of |S| (the ridge), with back-pointers.
             let second = dp::dp(&values, (ns, na), j0, window, 0.0, |v, best| {
-                if v >= mstar {
-                    v + best
-                } else {
-                    f64::NEG_INFINITY
-                }
+                let sum = v + best;
+                if v >= mstar { sum } else { f64::NEG_INFINITY }
             });
             let Ok((_, col)) = second.outcome else {
                 unreachable!("the first pass's optimal profile keeps |S| ≥ m*")
