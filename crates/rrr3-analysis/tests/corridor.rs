@@ -406,7 +406,7 @@ fn the_old_check_said_converged_wrongly_at_a_slow_turn_and_the_new_one_does_not(
     assert!(c.fine.alpha_step_rad < c.coarse.spec.alpha_step_rad);
     assert!(c.converged, "{} vs {}", c.margin(), c.margin_fine);
     let eff = c.coarse.effective_max_turn_rad_per_m();
-    assert!(eff <= 3.0 && eff >= 0.98 * 3.0, "{eff}");
+    assert!((0.98 * 3.0..=3.0).contains(&eff), "{eff}");
 }
 
 /// A grid too coarse to converge says so: 8 path samples on the paper's circle step over

@@ -385,7 +385,7 @@ fn corridor_json_contract_exit_codes_and_files() {
     assert_eq!(v["converged"], Value::Bool(true));
     assert!((f64_at(&v, "max_turn_rad_per_m") - 2.0 / 0.07).abs() < ROUNDING);
     let eff = f64_at(&v, "effective_max_turn_rad_per_m");
-    assert!(eff <= 2.0 / 0.07 && eff >= 0.98 * 2.0 / 0.07, "{eff}");
+    assert!((0.98 * 2.0 / 0.07..=2.0 / 0.07).contains(&eff), "{eff}");
     for k in ["s_m", "t_s", "x_m", "y_m", "alpha_rad"] {
         assert!(v["bottleneck"][k].is_f64(), "bottleneck.{k}");
     }
@@ -482,7 +482,7 @@ fn a_slow_turn_is_honoured_and_beats_the_fixed_orientation() {
     assert_eq!(out.status.code(), Some(0));
     let v = stdout_json(&out);
     let eff = f64_at(&v, "effective_max_turn_rad_per_m");
-    assert!(eff <= 3.0 && eff >= 0.98 * 3.0, "{eff}");
+    assert!((0.98 * 3.0..=3.0).contains(&eff), "{eff}");
     let margin = f64_at(&v, "margin");
     let fixed = f64_at(&v, "fixed_orientation_min_abs_s");
     // An independent brute force over a family of admissible profiles (turn at ρ = 3 to a,

@@ -705,7 +705,7 @@ mod tests {
             let back = time_at_distance(&r, d);
             // The cubic time law is flat at both ends (ds/dt = 0), where distance pins time
             // down only to about √(1e-15/s̈); elsewhere to rounding.
-            let tol = if k < 5 || k > 195 { 1e-6 } else { 1e-11 };
+            let tol = if (5..=195).contains(&k) { 1e-11 } else { 1e-6 };
             assert!((back - t).abs() <= tol * t_end, "t {t}: {back}");
             assert!((path_distance_at(&r, back) - d).abs() <= 1e-14, "t {t}");
         }
