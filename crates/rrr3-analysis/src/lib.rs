@@ -20,7 +20,7 @@
 //!   and [`corridor_grid`] with [`CorridorOptions`], and [`plan_from_profile`], the smooth
 //!   orientation plan that the `Planned` controller of `rrr3-control` follows; the grid
 //!   is sized from the slope bound ([`GridSpec`], [`grid_spec`]) and evaluated a row at a
-//!   time by [`AlphaColumn`] ([`column`]), `|S|` at one point over many orientations.
+//!   time by [`AlphaColumn`] ([`column`](mod@column)), `|S|` at one point over many orientations.
 //!
 //! Every result is plain data; errors are [`AnalysisError`].
 
