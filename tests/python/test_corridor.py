@@ -71,3 +71,19 @@ def test_s_map_is_s_by_ik_elementwise_with_nan_out_of_reach():
     assert 0 < reach < xs.size
     with pytest.raises(ValueError):
         rrr3.s_map(m, "+-+", xs, ys[:3], 0.3)
+
+
+def test_a_branch_jump_raises_branch_jump_error_with_its_fields():
+    # Issue 20, defect 1: the extension passed a `kind` field the class did not list, so a
+    # branch jump surfaced as a RuntimeError. A large step of θ from the paper's start pose
+    # makes the Newton correction leave the branch.
+    m = rrr3.Manipulator.paper()
+    q = rrr3.ik(m, (0.23, 0.20, 0.0), "+-+")
+    with pytest.raises(rrr3.BranchJumpError) as e:
+        rrr3.follow_branch(m, q, q.theta + np.array([-2.5, -2.5, 0.8]))
+    err = e.value
+    assert err.kind == "Correction"
+    assert err.modes_before == "+-+" and err.modes_after == "+-+"
+    assert err.s_before > err.s_after > 0.0 and err.correction_rad > 0.0
+    assert set(err.fields) == {"s_before", "s_after", "modes_before", "modes_after",
+                               "correction_rad", "kind"}

@@ -116,9 +116,11 @@ class BranchJumpError(Rrr3Error):
         modes_before: working mode before, e.g. ``"+-+"``.
         modes_after: working mode after.
         correction_rad: size of the Newton correction away from the prediction, radians.
+        kind: which test refused the step: ``"SignOfS"``, ``"WorkingMode"`` or
+            ``"Correction"``.
     """
 
-    _fields = ("s_before", "s_after", "modes_before", "modes_after", "correction_rad")
+    _fields = ("s_before", "s_after", "modes_before", "modes_after", "correction_rad", "kind")
     s_before: float
     s_after: float
     modes_before: str
