@@ -320,25 +320,13 @@ impl Session {
         };
         let map = path_map_degrees(&self.manipulator, self.mode, &self.reference, &spec)
             .map_err(js_err)?;
-        let b = g.bottleneck;
-        let info = json!({
-            "feasible": g.feasible,
-            "margin": g.margin,
-            "bottleneck": {
-                "s_m": b.s_m, "t_s": b.t_s, "x_m": b.x_m, "y_m": b.y_m,
-                "alpha_rad": b.alpha_rad, "abs_s": b.abs_s,
-            },
-            "fixed_orientation_min_abs_s": g.fixed_orientation_min_abs_s,
-            "grid": g.grid,
-            "max_turn_rad_per_m": c.max_turn_rad_per_m,
-            "converged": c.converged,
-            "margin_fine": c.margin_fine,
-            "start_sign_of_s": g.start_sign,
-            "profile": {
-                "s_m": g.profile.iter().map(|p| p.s_m).collect::<Vec<_>>(),
-                "alpha_rad": g.profile.iter().map(|p| p.alpha_rad).collect::<Vec<_>>(),
-                "abs_s": g.profile.iter().map(|p| p.abs_s).collect::<Vec<_>>(),
-            },
+        // The CLI's JSON (one owner: rrr3-sim), with the bottleneck's |S| and the profile.
+        let mut info = rrr3_sim::corridor_json(&c);
+        info["bottleneck"]["abs_s"] = json!(g.bottleneck.abs_s);
+        info["profile"] = json!({
+            "s_m": g.profile.iter().map(|p| p.s_m).collect::<Vec<_>>(),
+            "alpha_rad": g.profile.iter().map(|p| p.alpha_rad).collect::<Vec<_>>(),
+            "abs_s": g.profile.iter().map(|p| p.abs_s).collect::<Vec<_>>(),
         });
         Ok(CorridorView {
             info: info.to_string(),
