@@ -9,6 +9,10 @@
 //! `docs/figures/avoidance_matrix.png` and the corridor maps of two cases where a fixed
 //! orientation fails but a corridor exists. Nothing in those tables is typed by hand.
 
+mod common;
+
+use common::replace_block;
+
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -220,15 +224,6 @@ fn cell(o: &Result<Outcome, String>) -> String {
             format!("✗ {short} {:.2}s", o.summary.t_end_s)
         }
         Err(e) => format!("error: {e}"),
-    }
-}
-
-fn replace_block(doc: &str, name: &str, body: &str) -> String {
-    let open = format!("<!-- generated:{name} -->");
-    let close = format!("<!-- /generated:{name} -->");
-    match (doc.find(&open), doc.find(&close)) {
-        (Some(a), Some(b)) if a < b => format!("{}{open}\n{body}{}", &doc[..a], &doc[b..]),
-        _ => format!("{doc}\n{open}\n{body}{close}\n"),
     }
 }
 

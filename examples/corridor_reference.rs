@@ -11,6 +11,10 @@
 //! minute of the fine solves) and the generated block `corridor_reference` of
 //! `docs/avoidance.md`. Nothing in that table is typed by hand.
 
+mod common;
+
+use common::replace_block;
+
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -23,15 +27,6 @@ const RHOS: [f64; 8] = [1.0, 2.0, 3.0, 5.0, 8.0, 15.0, 30.0, 100.0];
 /// The reference grid: path samples and the coarsest cell (per turn).
 const REF_PATH_SAMPLES: usize = 2400;
 const REF_ALPHA_SAMPLES: usize = 4320;
-
-fn replace_block(doc: &str, name: &str, body: &str) -> String {
-    let open = format!("<!-- generated:{name} -->");
-    let close = format!("<!-- /generated:{name} -->");
-    match (doc.find(&open), doc.find(&close)) {
-        (Some(a), Some(b)) if a < b => format!("{}{open}\n{body}{}", &doc[..a], &doc[b..]),
-        _ => format!("{doc}\n{open}\n{body}{close}\n"),
-    }
-}
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let doc_path = std::env::args()

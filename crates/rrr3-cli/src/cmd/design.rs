@@ -12,7 +12,7 @@
 //! Pareto front (margin against `--objective torque` / `size`), the CSV rows, and the best
 //! design found so far when Ctrl-C stops the search.
 
-use std::io::{IsTerminal as _, Write as _};
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Mutex;
@@ -587,23 +587,6 @@ fn csv(rows: &[Evaluation], p: &Problem) -> String {
     out
 }
 
-/// The progress bar: on stderr when it is a terminal, hidden otherwise.
-fn progress_bar(len: usize) -> indicatif::ProgressBar {
-    if !std::io::stderr().is_terminal() {
-        return indicatif::ProgressBar::hidden();
-    }
-    let bar = indicatif::ProgressBar::with_draw_target(
-        Some(len as u64),
-        indicatif::ProgressDrawTarget::stderr(),
-    );
-    if let Ok(style) = indicatif::ProgressStyle::with_template(
-        "rrr3: {bar:30} {pos}/{len} designs, {elapsed} elapsed, ETA {eta} {msg}",
-    ) {
-        bar.set_style(style);
-    }
-    bar
-}
-
 /// The tasks, their `--set` keys applied, and the first one prepared for the variables: when
 /// a variable is the equilateral base (`base_side_m`, `base_centre_m`), a `base_m` is
 /// replaced by the equilateral base of its b1–b2 side, centred on the path's centroid, and
@@ -765,7 +748,7 @@ pub(crate) fn cmd_design(a: &DesignArgs) -> Result<ExitCode> {
     {
         bail!("the scenario's own manipulator: {n}");
     }
-    let bar = progress_bar(a.budget);
+    let bar = super::sweep::progress_bar(a.budget, "designs");
     let best_so_far = Mutex::new(0.0f64);
     let on_done = |e: &Evaluation| {
         if let Ok(mut b) = best_so_far.lock()

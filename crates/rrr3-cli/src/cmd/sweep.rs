@@ -476,8 +476,9 @@ fn label(v: &Value) -> String {
     }
 }
 
-/// The progress bar: on stderr when it is a terminal, hidden otherwise.
-fn progress_bar(len: usize) -> indicatif::ProgressBar {
+/// The progress bar of `len` `units` (`"runs"`, `"designs"`): on stderr when it is a
+/// terminal, hidden otherwise.
+pub(crate) fn progress_bar(len: usize, units: &str) -> indicatif::ProgressBar {
     if !std::io::stderr().is_terminal() {
         return indicatif::ProgressBar::hidden();
     }
@@ -485,9 +486,9 @@ fn progress_bar(len: usize) -> indicatif::ProgressBar {
         Some(len as u64),
         indicatif::ProgressDrawTarget::stderr(),
     );
-    if let Ok(style) = indicatif::ProgressStyle::with_template(
-        "rrr3: {bar:30} {pos}/{len} runs, {elapsed} elapsed, ETA {eta} {msg}",
-    ) {
+    if let Ok(style) = indicatif::ProgressStyle::with_template(&format!(
+        "rrr3: {{bar:30}} {{pos}}/{{len}} {units}, {{elapsed}} elapsed, ETA {{eta}} {{msg}}"
+    )) {
         bar.set_style(style);
     }
     bar
@@ -528,7 +529,7 @@ pub(crate) fn cmd_sweep(a: &SweepArgs) -> Result<std::process::ExitCode> {
         },
         sc.name
     );
-    let bar = progress_bar(range.len());
+    let bar = progress_bar(range.len(), "runs");
     let failures = AtomicUsize::new(0);
     let on_done = |_: usize, s: &rrr3_sim::Summary| {
         if s.status != Outcome::Completed {
