@@ -3,7 +3,6 @@
 //! never a panic).
 
 use std::path::Path;
-use std::process::{Command, Output};
 
 use rrr3_geometry::{Manipulator, Pose, WorkingMode, inverse_kinematics};
 use rrr3_sim::{CSV_COLUMNS, Scenario};
@@ -16,23 +15,6 @@ const ROUNDING: f64 = 1e-12;
 
 /// The paper's start pose, as the CLI takes it.
 const START_POSE: &str = "0.23,0.2,0";
-
-fn rrr3(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rrr3"))
-        .args(args)
-        .output()
-        .expect("run rrr3")
-}
-
-fn stdout_json(out: &Output) -> Value {
-    assert!(
-        out.status.success(),
-        "exit {:?}, stderr: {}",
-        out.status,
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("stdout is JSON")
-}
 
 fn f64_at(v: &Value, key: &str) -> f64 {
     v[key]
@@ -50,7 +32,7 @@ fn vec_at(v: &Value, key: &str) -> Vec<f64> {
 }
 
 mod common;
-use common::TempDir;
+use common::{TempDir, rrr3, stdout_json};
 
 fn paper_ik() -> rrr3_geometry::Configuration {
     let pose = Pose {

@@ -6,24 +6,17 @@
 //! budget; the brute force uses the same grid through the same scenario parser.
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 use rrr3_sim::Scenario;
 use serde_json::Value;
 
 mod common;
-use common::TempDir;
+use common::{TempDir, rrr3, stdout_json};
 
 /// The coarse corridor grid of these tests: path samples × orientation samples per turn.
 const PATH_SAMPLES: usize = 60;
 const ALPHA_SAMPLES: usize = 144;
-
-fn rrr3(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rrr3"))
-        .args(args)
-        .output()
-        .expect("run rrr3")
-}
 
 fn coarse() -> Vec<String> {
     vec![
@@ -40,16 +33,6 @@ fn design(args: &[&str]) -> Output {
     all.extend(args.iter().map(|s| s.to_string()));
     let refs: Vec<&str> = all.iter().map(String::as_str).collect();
     rrr3(&refs)
-}
-
-fn json_of(out: &Output) -> Value {
-    assert!(
-        out.status.success(),
-        "exit {:?}, stderr: {}",
-        out.status,
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("stdout is JSON")
 }
 
 fn s(p: &Path) -> &str {
@@ -121,7 +104,7 @@ fn the_search_finds_the_brute_force_best_within_400_designs() {
         "7",
         "--json",
     ]);
-    let v = json_of(&out);
+    let v = stdout_json(&out);
     let best = v["best"]["margin"].as_f64().expect("a best design");
     assert!(v["evaluations"].as_u64().expect("count") <= 400);
     assert!(
@@ -154,12 +137,12 @@ fn the_same_seed_gives_the_same_result_and_the_front_is_non_dominated() {
     let a = design(&args);
     let b = design(&args);
     assert_eq!(a.stdout, b.stdout, "same seed, different output");
-    let v = json_of(&a);
+    let v = stdout_json(&a);
     assert_eq!(v["seed"], 3);
     assert_eq!(v["evaluations"], 24);
     let mut other = args.to_vec();
     other[11] = "4";
-    let c = json_of(&design(&other));
+    let c = stdout_json(&design(&other));
     assert_ne!(v["pareto"], c["pareto"], "another seed, the same designs");
     let front = v["pareto"].as_array().expect("pareto");
     assert!(!front.is_empty());
@@ -240,11 +223,11 @@ fn best_toml_is_a_scenario_that_corridor_and_run_accept_with_the_same_margin() {
         "--out",
         s(dir.path()),
     ]);
-    let v = json_of(&out);
+    let v = stdout_json(&out);
     let margin = v["best"]["margin"].as_f64().expect("best");
     let best = dir.join("best.toml");
     let c = rrr3(&["corridor", "--config", s(&best), "--json"]);
-    let c = json_of(&c);
+    let c = stdout_json(&c);
     let again = c["margin"].as_f64().expect("margin");
     assert!((again - margin).abs() <= 1e-9, "{again} vs {margin}");
     let sc = Scenario::from_file(&best).expect("best.toml parses");
