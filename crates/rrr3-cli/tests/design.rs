@@ -284,3 +284,115 @@ fn a_task_no_design_can_reach_is_exit_1_naming_it() {
     assert!(err.contains("far-circle"), "{err}");
     assert!(err.contains("no design"), "{err}");
 }
+
+#[test]
+fn max_extent_m_scores_wider_designs_zero() {
+    // The base side is the footprint of an equilateral base: sides above 0.5 m are refused.
+    let out = design(&[
+        "--vary",
+        "manipulator.base_side_m=0.4:0.6",
+        "--max-extent-m",
+        "0.5",
+        "--objective",
+        "size",
+        "--budget",
+        "16",
+        "--particles",
+        "8",
+        "--json",
+    ]);
+    let v = stdout_json(&out);
+    let best = &v["best"];
+    assert!(best["size_m"].as_f64().expect("size") <= 0.5, "{best}");
+    let front = v["pareto"].as_array().expect("pareto");
+    assert!(!front.is_empty());
+    for e in front {
+        assert!(e["size_m"].as_f64().expect("size") <= 0.5, "{e}");
+    }
+    let bad = design(&[
+        "--vary",
+        "manipulator.base_side_m=0.4:0.6",
+        "--max-extent-m=-1",
+        "--budget",
+        "2",
+    ]);
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert_eq!(bad.status.code(), Some(2), "{err}");
+    assert!(err.contains("max_extent_m"), "{err}");
+}
+
+#[test]
+fn max_extent_m_below_every_design_is_exit_1() {
+    let out = design(&[
+        "--vary",
+        "manipulator.base_side_m=0.4:0.6",
+        "--max-extent-m",
+        "0.3",
+        "--budget",
+        "4",
+        "--json",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let v: Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert!(v["best"].is_null(), "{v}");
+    assert_eq!(v["evaluations"], 4);
+}
+
+/// Ctrl-C during a search: exit 130, and the JSON and the files hold every design finished
+/// before it, with the best of them.
+#[test]
+fn ctrl_c_keeps_the_best_found_so_far() {
+    use std::io::{BufRead as _, BufReader, Read as _};
+    use std::process::{Command, Stdio};
+    let dir = TempDir::new("design-sigint");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_rrr3"))
+        .args([
+            "design",
+            "--vary",
+            "manipulator.platform_side_m=0.1:0.17",
+            "--budget",
+            "100000",
+            "--threads",
+            "1",
+            "--json",
+            "--no-plots",
+            "--out",
+            s(dir.path()),
+        ])
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn rrr3");
+    let mut stderr = BufReader::new(child.stderr.take().expect("stderr"));
+    let mut first = String::new();
+    stderr.read_line(&mut first).expect("stderr line");
+    assert!(first.contains("design over"), "{first}");
+    // The search has started; about a second of designs (each a few ms).
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let st = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill");
+    assert!(st.success());
+    let mut out = String::new();
+    child
+        .stdout
+        .take()
+        .expect("stdout")
+        .read_to_string(&mut out)
+        .expect("read");
+    let mut rest = String::new();
+    stderr.read_to_string(&mut rest).expect("read");
+    let st = child.wait().expect("wait");
+    assert_eq!(st.code(), Some(130), "{rest}");
+    assert!(rest.contains("interrupted after"), "{rest}");
+    let v: Value = serde_json::from_str(&out).expect("JSON");
+    assert_eq!(v["interrupted"], true);
+    let n = v["evaluations"].as_u64().expect("n");
+    assert!(n > 0 && n < 100_000, "{n}");
+    assert!(v["best"]["margin"].as_f64().expect("best") > 0.0);
+    let rows = std::fs::read_to_string(dir.join("evaluations.csv")).expect("csv");
+    assert_eq!(rows.lines().count() as u64, 1 + n);
+    assert!(dir.join("best.toml").is_file());
+}

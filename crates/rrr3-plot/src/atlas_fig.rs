@@ -385,3 +385,74 @@ pub fn write_corridor_figure(
     };
     render(&fig, dir, formats)
 }
+
+/// One panel of [`write_corridor_pair`]: a corridor and its `|S|` map (as for
+/// [`write_corridor_figure`]); `ctx.scenario_name` titles the panel.
+#[derive(Debug, Clone, Copy)]
+pub struct CorridorPanel<'a> {
+    /// The panel's scenario (its name is the panel's title).
+    pub ctx: RunContext<'a>,
+    /// The corridor drawn on the map.
+    pub corridor: &'a CorridorGrid,
+    /// `|S|` over (distance along the path, α).
+    pub map: &'a PathMapDegrees,
+}
+
+/// Two corridor figures side by side, on one colour scale (the larger of the two maps'
+/// maxima), e.g. a baseline design and the best one.
+struct CorridorPair<'a> {
+    name: String,
+    panels: [PathMapFigure<'a>; 2],
+}
+
+impl Painter for CorridorPair<'_> {
+    fn name(&self) -> String {
+        self.name.clone()
+    }
+    fn size(&self) -> (u32, u32) {
+        let (w, h) = self.panels[0].size();
+        (2 * w, h)
+    }
+    fn series(&self) -> Vec<String> {
+        self.panels.iter().flat_map(Painter::series).collect()
+    }
+    fn paint<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<(), DB> {
+        root.fill(&WHITE)?;
+        let (left, right) = root.split_horizontally(root.dim_in_pixel().0 / 2);
+        self.panels[0].paint(&left)?;
+        self.panels[1].paint(&right)
+    }
+}
+
+/// The corridor figures of `left` and `right` side by side, on one colour scale, written as
+/// `dir/<name>.*`.
+///
+/// # Errors
+/// I/O, drawing and encoding errors.
+pub fn write_corridor_pair<'a>(
+    dir: &Path,
+    name: &str,
+    left: CorridorPanel<'a>,
+    right: CorridorPanel<'a>,
+    formats: Formats,
+) -> Result<FigureFile, PlotError> {
+    let max = left
+        .map
+        .grid_deg
+        .max_abs()
+        .max(right.map.grid_deg.max_abs());
+    let panel = |p: CorridorPanel<'a>| PathMapFigure {
+        ctx: p.ctx,
+        map: p.map,
+        bands: AbsBands::for_max(max),
+        name: name.to_string(),
+        run: None,
+        base: None,
+        corridor: Some(p.corridor),
+    };
+    let fig = CorridorPair {
+        name: name.to_string(),
+        panels: [panel(left), panel(right)],
+    };
+    render(&fig, dir, formats)
+}

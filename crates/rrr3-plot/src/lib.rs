@@ -37,8 +37,9 @@ pub use animate::{
     ANIMATION_PATH_SAMPLES, AnimationInfo, AnimationOptions, FrameBackground, write_animation,
 };
 pub use atlas_fig::{
-    ATLAS_MODES_ASPECT, ATLAS_XY_ASPECT, PathTrace, atlas_path_map_spec, corridor_map_spec,
-    write_atlas_modes, write_atlas_path, write_atlas_xy, write_corridor_figure,
+    ATLAS_MODES_ASPECT, ATLAS_XY_ASPECT, CorridorPanel, PathTrace, atlas_path_map_spec,
+    corridor_map_spec, write_atlas_modes, write_atlas_path, write_atlas_xy, write_corridor_figure,
+    write_corridor_pair,
 };
 pub use data::{READ_DIR_MAX_RECORDS, RunData, RunStatus};
 pub use error::PlotError;
