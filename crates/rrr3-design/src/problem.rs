@@ -379,9 +379,11 @@ impl Problem {
         }
         let mut margin = f64::INFINITY;
         for (t, sc) in self.tasks.iter().zip(scenarios) {
-            let (m, fixed) = match sc.corridor(&t.base_dir) {
-                Ok(c) if c.feasible() => (c.margin(), c.coarse.fixed_orientation_min_abs_s),
-                Ok(c) => (0.0, c.coarse.fixed_orientation_min_abs_s),
+            // The corridor at the task's grid, as `rrr3 corridor` reports it (its `margin`),
+            // without the check at twice the resolution, which is a fifth of the cost.
+            let (m, fixed) = match sc.corridor_grid(&t.base_dir) {
+                Ok(c) if c.feasible => (c.margin, c.fixed_orientation_min_abs_s),
+                Ok(c) => (0.0, c.fixed_orientation_min_abs_s),
                 Err(err) => {
                     e.note
                         .get_or_insert_with(|| format!("{}: {}", t.name, error_chain(&err)));

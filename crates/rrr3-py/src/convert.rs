@@ -218,3 +218,50 @@ pub fn from_json<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<
         }
     })
 }
+
+/// A JSON value from a Python value (`None`, `bool`, `int`, `float`, `str`, lists, tuples
+/// and dicts with string keys); `what` names it in an error. Floats are carried exactly.
+pub fn to_json(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<serde_json::Value> {
+    use serde_json::Value;
+    if obj.is_none() {
+        return Ok(Value::Null);
+    }
+    if let Ok(b) = obj.cast::<PyBool>() {
+        return Ok(Value::Bool(b.is_true()));
+    }
+    if obj.is_instance_of::<pyo3::types::PyInt>() {
+        if let Ok(i) = obj.extract::<i64>() {
+            return Ok(Value::from(i));
+        }
+        return Ok(Value::from(obj.extract::<u64>()?));
+    }
+    if let Ok(f) = obj.cast::<PyFloat>() {
+        let v = f.value();
+        return serde_json::Number::from_f64(v)
+            .map(Value::Number)
+            .ok_or_else(|| PyValueError::new_err(format!("{what}: {v} is not finite")));
+    }
+    if let Ok(s) = obj.cast::<PyString>() {
+        return Ok(Value::String(s.to_cow()?.into_owned()));
+    }
+    if let Ok(d) = obj.cast::<PyDict>() {
+        let mut m = serde_json::Map::new();
+        for (k, v) in d.iter() {
+            let k: String = k.extract()?;
+            let x = to_json(&v, &format!("{what}[{k:?}]"))?;
+            m.insert(k, x);
+        }
+        return Ok(Value::Object(m));
+    }
+    if obj.cast::<PyList>().is_ok() || obj.cast::<pyo3::types::PyTuple>().is_ok() {
+        let mut a = Vec::new();
+        for (i, x) in obj.try_iter()?.enumerate() {
+            a.push(to_json(&x?, &format!("{what}[{i}]"))?);
+        }
+        return Ok(Value::Array(a));
+    }
+    Err(PyTypeError::new_err(format!(
+        "{what}: a {} has no JSON form",
+        obj.get_type().name()?
+    )))
+}

@@ -160,3 +160,20 @@ fn with_prefix(err: PyErr, prefix: &str) -> PyErr {
         err
     })
 }
+
+/// A design error as a Python exception: a bad variable or bound is a `ScenarioError` naming
+/// the variable, a bad option a `ValueError`, a scenario the layers refuse as `sim` maps it,
+/// its message prefixed with which scenario.
+pub fn design(e: rrr3_design::DesignError) -> PyErr {
+    use rrr3_design::DesignError;
+    let message = rrr3_design::error_chain(&e);
+    match e {
+        DesignError::Vary { name, .. } | DesignError::Bound { name, .. } => {
+            raise("ScenarioError", message, |kw| kw.set_item("key", name))
+        }
+        DesignError::Scenario { context, source } => {
+            with_prefix(sim(source), &format!("{context}: "))
+        }
+        _ => PyValueError::new_err(message),
+    }
+}

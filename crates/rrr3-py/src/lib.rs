@@ -2,7 +2,7 @@
 //!
 //! The extension module `rrr3._rrr3` behind the Python package `rrr3` (PyO3, the stable ABI
 //! from CPython 3.9, built by maturin). It is thin: every number is computed by the Rust
-//! layers (`rrr3-geometry`, `rrr3-velocity`, `rrr3-dynamics`, `rrr3-analysis`, `rrr3-sim`); this crate only
+//! layers (`rrr3-geometry`, `rrr3-velocity`, `rrr3-dynamics`, `rrr3-analysis`, `rrr3-sim`, `rrr3-design`); this crate only
 //! converts arguments (numpy arrays of any strides, sequences) and results (numpy arrays,
 //! dicts), maps the layers' errors to Python exceptions (`errors.rs`) and releases the GIL
 //! around runs and sweeps. The pure-Python part (`python/rrr3/`) holds the exception
@@ -12,6 +12,7 @@
 
 mod analysis;
 mod convert;
+mod design;
 mod dynamics;
 mod errors;
 mod geometry;
@@ -40,6 +41,8 @@ fn _rrr3(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(geometry::det_j_eta_phi, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::corridor, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::s_map, m)?)?;
+    m.add_function(wrap_pyfunction!(design::_design, m)?)?;
+    m.add_function(wrap_pyfunction!(design::_design_evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(sim::_sweep, m)?)?;
     m.add_function(wrap_pyfunction!(sim::_grid_len, m)?)?;
     m.add("CSV_COLUMNS", rrr3_sim::CSV_COLUMNS.to_vec())?;

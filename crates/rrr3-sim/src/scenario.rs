@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use nalgebra::Vector3;
-use rrr3_analysis::{Corridor, CorridorOptions, corridor_grid, plan_from_profile};
+use rrr3_analysis::{Corridor, CorridorGrid, CorridorOptions, corridor_grid, plan_from_profile};
 use rrr3_control::{
     AlphaPlan, Controller, FixedOrientation, Gains, LogBarrier, MinimumNorm, Planned, Primitive,
     Reference, Segment, Servo, Spline, TaskPriority, TimeScaling, paper,
@@ -1715,6 +1715,22 @@ impl Scenario {
     pub fn corridor(&self, base_dir: &Path) -> Result<Corridor, SimError> {
         self.validate()?;
         Ok(rrr3_analysis::corridor(
+            &self.manipulator()?,
+            self.working_mode()?,
+            &self.reference(base_dir)?,
+            &self.corridor_options(),
+        )?)
+    }
+
+    /// The orientation corridor at this scenario's grid alone, without the check at twice
+    /// the resolution: the `coarse` part of [`Scenario::corridor`], bit for bit, at a fifth of
+    /// its cost (the design search scores designs by it).
+    ///
+    /// # Errors
+    /// Validation errors, a bad path, [`SimError::Analysis`].
+    pub fn corridor_grid(&self, base_dir: &Path) -> Result<CorridorGrid, SimError> {
+        self.validate()?;
+        Ok(corridor_grid(
             &self.manipulator()?,
             self.working_mode()?,
             &self.reference(base_dir)?,

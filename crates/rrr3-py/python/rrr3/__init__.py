@@ -47,6 +47,7 @@ from ._rrr3 import (
     j_q_theta,
     s_map,
 )
+from ._design import design
 from ._sweep import sweep
 
 __all__ = [
@@ -66,6 +67,7 @@ __all__ = [
     "UnreachableError",
     "__version__",
     "corridor",
+    "design",
     "det_j_eta_phi",
     "dp_dtheta",
     "ds_dtheta",

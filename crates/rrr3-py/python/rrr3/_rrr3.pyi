@@ -8,7 +8,7 @@ fresh float64 C-contiguous numpy arrays. Angles are radians, lengths metres, SI 
 from __future__ import annotations
 
 import os
-from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -271,6 +271,17 @@ def _sweep(scenario: Scenario, axes: Sequence[Tuple[str, Sequence[Any]]],
            threads: int = 0) -> List[Dict[str, Any]]: ...
 
 def _grid_len(axes: Sequence[Tuple[str, Sequence[Any]]]) -> int: ...
+
+def _design(scenarios: List[Scenario], vary: Sequence[Tuple[str, float, float]],
+            objectives: Sequence[str], max_extent_m: Optional[float], budget: int, seed: int,
+            particles: int, threads: int,
+            batch: Optional[Callable[[int, List[List[float]]], List[Dict[str, Any]]]] = None,
+            records: bool = False) -> Dict[str, Any]: ...
+
+def _design_evaluate(scenarios: List[Scenario], vary: Sequence[Tuple[str, float, float]],
+                     objectives: Sequence[str], max_extent_m: Optional[float],
+                     first_index: int, xs: Sequence[Sequence[float]],
+                     threads: int = 1) -> List[Dict[str, Any]]: ...
 
 def corridor(scenario: Scenario, max_turn_rad_per_m: Optional[float] = None) -> Dict[str, Any]:
     """The orientation corridor of the scenario's path (``rrr3 corridor``; GIL released):
