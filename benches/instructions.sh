@@ -68,3 +68,15 @@ if [[ "cli/corridor_json" == "$filter"* ]]; then
   rrr3="${CARGO_TARGET_DIR:-target}/release/rrr3"
   echo "cli/corridor_json $(collected "$rrr3" corridor --json)"
 fi
+
+# `rrr3 design` of the paper's circle over the symmetric (b, a, l, r) within ±30 %, 100
+# designs on one thread (the 2,000-design study of docs/design.md is 20 times the per-design
+# part of this), start-up and the baseline included.
+if [[ "cli/design_100" == "$filter"* ]]; then
+  cargo build --release -p rrr3-cli --quiet
+  rrr3="${CARGO_TARGET_DIR:-target}/release/rrr3"
+  echo "cli/design_100 $(collected "$rrr3" design --budget 100 --seed 1 --threads 1 \
+    --vary manipulator.base_side_m=0.378:0.702 --vary manipulator.platform_side_m=0.0945:0.1755 \
+    --vary manipulator.active_length_m=0.175:0.325 \
+    --vary manipulator.passive_length_m=0.11666666666666667:0.21666666666666667)"
+fi

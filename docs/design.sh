@@ -76,8 +76,9 @@ study() {
         k=$((k + 1))
     done
     {
-        echo "![Corridor of the baseline](figures/design/$name/corridor_baseline.png)"
-        [ -f "$out/corridor_best.png" ] && echo "![Corridor of the best design](figures/design/$name/corridor_best.png)"
+        if [ -f "$out/corridor_maps.png" ]; then
+            echo "![Corridor maps of the baseline (left) and the best design (right), one colour scale](figures/design/$name/corridor_maps.png)"
+        fi
         echo
         echo "![The robots at the start pose](figures/design/$name/design_robots.png)"
         [ -f "$out/design_pareto.png" ] && echo && echo "![Pareto front](figures/design/$name/design_pareto.png)"
@@ -110,6 +111,28 @@ equilateral base of its b1–b2 side and its centroid, so the scenario's own rob
 A design's margin is the least m* over its tasks; a task without a corridor scores 0. The
 other tasks take the first task's `[manipulator]` (keeping their own working mode).
 EOF
+
+{
+    echo
+    echo "**From Python and Rust.** \`rrr3.design([scenario, ...], vary={key: (lo, hi)}, budget=...,"
+    echo "seed=..., client=None)\` runs the same search and returns the JSON of \`rrr3 design --json\`"
+    echo "as a dict (\`tests/python/test_design.py\` checks that it equals the CLI's, field by field,"
+    echo "for the same seed); with a Dask client each generation of the swarm goes out as one task"
+    echo "per worker thread, and the result equals the in-process one. The library is the"
+    echo "\`rrr3-design\` crate (\`Problem\`, \`search\`, an \`Evaluator\` for the machines that do the"
+    echo "work). A design is scored by the corridor at each task's own grid (\`Scenario::corridor_grid\`:"
+    echo "the margin \`rrr3 corridor\` reports, bit for bit, without its check at twice the resolution,"
+    echo "which would cost four times as much again)."
+    echo
+    echo "## The search against brute force"
+    echo
+    echo "The 2-variable problem: the paper's circle, platform side a and passive length r within"
+    echo "±30 % of the paper's, at the scenario's corridor grid (\`cargo run --release --example"
+    echo "design_optimum\`, budget 400, seed 7):"
+    echo
+    cargo run --release --quiet --example design_optimum
+    echo
+} >>"$md"
 
 study paper-circle "The paper's circle: the best symmetric (b, a, l, r) within ±30 %" \
     "${symmetric[@]}" --budget 2000 --seed 1

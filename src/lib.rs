@@ -37,6 +37,7 @@ struct ReadmeDoctests;
 
 pub use rrr3_analysis as analysis;
 pub use rrr3_control as control;
+pub use rrr3_design as design;
 pub use rrr3_dynamics as dynamics;
 pub use rrr3_geometry as geometry;
 pub use rrr3_plot as plot;
