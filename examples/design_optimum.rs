@@ -70,7 +70,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         &Threads::new(0),
     )?;
     let search_s = t1.elapsed().as_secs_f64();
-    let best = run.best().ok_or("the search found no design with a corridor")?;
+    let best = run
+        .best()
+        .ok_or("the search found no design with a corridor")?;
     println!("| | designs | a (m) | r (m) | margin m* | wall (s) |");
     println!("|---|---|---|---|---|---|");
     println!(
