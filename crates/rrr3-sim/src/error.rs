@@ -47,6 +47,30 @@ pub enum SimError {
         /// The serialiser's message.
         message: String,
     },
+    /// A `sweep.json` that is not a sweep file.
+    #[error("{path}: {why}")]
+    SweepFile {
+        /// The file.
+        path: String,
+        /// What is wrong (the field).
+        why: String,
+    },
+    /// Shards that do not merge into one grid.
+    #[error("merge: {why}")]
+    Merge {
+        /// What is wrong (the shard, the point).
+        why: String,
+    },
+    /// A sweep's values of one key (`FROM:TO:STEP` or a list) that do not parse.
+    #[error("`{key}` = {text:?}: {why}")]
+    Values {
+        /// The key.
+        key: String,
+        /// The values as given.
+        text: String,
+        /// What is wrong.
+        why: String,
+    },
     /// From the geometry layer (e.g. the start pose is out of reach).
     #[error("the start configuration")]
     Geometry(#[from] GeometryError),

@@ -42,6 +42,40 @@ pub struct GridAxis {
 }
 
 impl GridAxis {
+    /// The axis of `key` from its values as a user writes them (`rrr3 sweep --set
+    /// KEY=VALUES`): `FROM:TO:STEP` (both ends included when TO lies on the grid, to 1e-9 of
+    /// a step; integer texts give integers, decimals the correctly rounded decimals, so
+    /// `0:0.3:0.1` is 0, 0.1, 0.2, 0.3), or a comma-separated list of integers, numbers,
+    /// booleans or strings (`+-+`, `dopri5`), each the TOML value a file would give it.
+    /// Whether the scenario takes the values is for [`Grid::scenario`] to say.
+    ///
+    /// # Errors
+    /// [`SimError::Values`] naming the key and what is wrong.
+    pub fn parse(key: &str, text: &str) -> Result<Self, SimError> {
+        let key = key.trim();
+        let bad = |why: String| SimError::Values {
+            key: key.to_string(),
+            text: text.to_string(),
+            why,
+        };
+        if text.trim().is_empty() {
+            return Err(bad("no values".into()));
+        }
+        let parts: Vec<&str> = text.split(':').map(str::trim).collect();
+        let values = if parts.len() > 1 {
+            let [a, b, st] = parts.as_slice() else {
+                return Err(bad("a range is FROM:TO:STEP".into()));
+            };
+            parse_range(a, b, st).map_err(bad)?
+        } else {
+            text.split(',').map(|p| scalar(p.trim())).collect()
+        };
+        Ok(Self {
+            key: key.to_string(),
+            values,
+        })
+    }
+
     /// An axis of numbers.
     pub fn floats(key: &str, values: &[f64]) -> Self {
         Self {
@@ -49,6 +83,77 @@ impl GridAxis {
             values: values.iter().map(|v| toml::Value::Float(*v)).collect(),
         }
     }
+}
+
+/// One list item as the TOML value a file would give it: an integer, a float, a boolean,
+/// or else a string (`+-+`, `dopri5`).
+fn scalar(p: &str) -> toml::Value {
+    if let Ok(i) = p.parse::<i64>() {
+        return toml::Value::Integer(i);
+    }
+    if let Ok(v) = p.parse::<f64>()
+        && v.is_finite()
+    {
+        return toml::Value::Float(v);
+    }
+    match p {
+        "true" => toml::Value::Boolean(true),
+        "false" => toml::Value::Boolean(false),
+        _ => toml::Value::String(p.to_string()),
+    }
+}
+
+/// `FROM:TO:STEP` (see [`GridAxis::parse`]).
+fn parse_range(a: &str, b: &str, st: &str) -> Result<Vec<toml::Value>, String> {
+    let num = |p: &str| -> Result<f64, String> {
+        let v: f64 = p.parse().map_err(|_| format!("{p:?} is not a number"))?;
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(format!("{p:?} is not finite"))
+        }
+    };
+    let (fa, fb, fs) = (num(a)?, num(b)?, num(st)?);
+    if !(fs > 0.0) {
+        return Err("STEP must be > 0".into());
+    }
+    if fb < fa {
+        return Err("FROM must be <= TO".into());
+    }
+    let n = ((fb - fa) / fs + 1e-9).floor();
+    if !(n < MAX_GRID_POINTS as f64) {
+        return Err(format!(
+            "{} points is too many (at most {MAX_GRID_POINTS})",
+            n + 1.0
+        ));
+    }
+    let n = n as i64;
+    if let (Ok(ia), Ok(is)) = (a.parse::<i64>(), st.parse::<i64>())
+        && b.parse::<i64>().is_ok()
+    {
+        return Ok((0..=n).map(|i| toml::Value::Integer(ia + is * i)).collect());
+    }
+    // Plain decimals: count in units of the finest decimal place, so that every value is the
+    // correctly rounded decimal.
+    let decimals = |p: &str| -> Option<u32> {
+        if p.contains(['e', 'E']) {
+            return None;
+        }
+        Some(p.split_once('.').map_or(0, |(_, f)| f.len() as u32))
+    };
+    if let (Some(da), Some(db), Some(ds)) = (decimals(a), decimals(b), decimals(st)) {
+        let d = da.max(db).max(ds);
+        let scale = 10f64.powi(d as i32);
+        let (ua, us) = ((fa * scale).round(), (fs * scale).round());
+        if d <= 12 && (ua.abs() + us * n as f64) < 2f64.powi(52) {
+            return Ok((0..=n)
+                .map(|i| toml::Value::Float((ua + us * i as f64) / scale))
+                .collect());
+        }
+    }
+    Ok((0..=n)
+        .map(|i| toml::Value::Float(fa + fs * i as f64))
+        .collect())
 }
 
 /// The cartesian product of its axes, numbered row-major (the last axis fastest).
@@ -377,6 +482,43 @@ pub fn run_grid_with_progress(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn values_parse_as_a_file_would() {
+        let v = |t: &str| GridAxis::parse("k", t).map(|a| a.values);
+        let r = v("0:1000:50").unwrap();
+        assert_eq!(r.len(), 21);
+        assert_eq!(r[20], toml::Value::Integer(1000));
+        assert_eq!(
+            v("0:0.3:0.1").unwrap(),
+            [0.0, 0.1, 0.2, 0.3].map(toml::Value::Float).to_vec(),
+            "decimal ranges are exact decimals"
+        );
+        assert_eq!(
+            v("0.07,0.08,1e-3").unwrap(),
+            [0.07, 0.08, 1e-3].map(toml::Value::Float).to_vec()
+        );
+        assert_eq!(
+            v("+++,+-+").unwrap(),
+            vec![toml::Value::from("+++"), toml::Value::from("+-+")]
+        );
+        assert_eq!(v("true").unwrap(), vec![true.into()]);
+        for bad in [
+            "1:0:1",
+            "0:1:0",
+            "0:1:-1",
+            "0:1",
+            "a:1:1",
+            "0:1:1:2",
+            "",
+            "0:1e9:1e-3",
+        ] {
+            let e = GridAxis::parse("controller.k_nm", bad)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("`controller.k_nm`"), "{bad}: {e}");
+        }
+    }
 
     fn grid() -> Grid {
         Grid::new(vec![

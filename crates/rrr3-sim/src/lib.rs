@@ -11,7 +11,9 @@
 //! ([`write_csv`], [`write_summary`], [`summary_json`], columns [`CSV_COLUMNS`]); a corridor
 //! as [`corridor_json`] and `corridor.csv` ([`write_corridor_csv`]). [`sweep()`]
 //! runs a scenario over a range of one parameter ([`SweepParam`]), and [`run_grid`] over the
-//! grid of values of any keys, split into deterministic shards for many machines ([`Shard`]).
+//! grid of values of any keys ([`GridAxis::parse`] reads a key's values as a user writes them),
+//! split into deterministic shards for many machines ([`Shard`]), its files `sweep.json` and
+//! `sweep.csv` written, read and merged by [`SweepFile`].
 //! Errors are [`SimError`]. The integrator and the stop conditions: `docs/model.md` §9.
 
 mod corridor_out;
@@ -28,6 +30,7 @@ mod runner;
 )]
 mod scenario;
 mod sweep;
+mod sweep_file;
 
 pub use corridor_out::{CORRIDOR_CSV_COLUMNS, corridor_json, write_corridor_csv};
 pub use error::SimError;
@@ -49,6 +52,7 @@ pub use scenario::{
     StartConfig,
 };
 pub use sweep::{SweepParam, SweepPoint, sweep, sweep_with};
+pub use sweep_file::{SWEEP_SUMMARY_COLUMNS, SweepFile};
 
 /// The lower-layer types in this crate's signatures.
 pub use rrr3_control::{ControlOutput, Controller, Reference};
