@@ -3,7 +3,6 @@
 
 use std::path::Path;
 
-use rrr3_geometry::Configuration;
 use rrr3_sim::{Record, RunResult, StopReason};
 
 use crate::PlotError;
@@ -61,30 +60,6 @@ pub struct RunData {
 /// the figures and the animation of a run of any length read it in bounded memory.
 pub const READ_DIR_MAX_RECORDS: usize = 10_000;
 
-/// The CSV columns the figures read (a subset of `rrr3_sim::CSV_COLUMNS`).
-const NEEDED: [&str; 20] = [
-    "t_s",
-    "theta1_rad",
-    "theta2_rad",
-    "theta3_rad",
-    "phi1_rad",
-    "phi2_rad",
-    "phi3_rad",
-    "alpha_rad",
-    "x_m",
-    "y_m",
-    "xd_m",
-    "yd_m",
-    "ex_m",
-    "ey_m",
-    "s",
-    "tau1_nm",
-    "tau2_nm",
-    "tau3_nm",
-    "taus1_nm",
-    "taus2_nm",
-];
-
 impl RunData {
     /// From a finished run.
     pub fn from_run(run: &RunResult) -> Self {
@@ -94,172 +69,34 @@ impl RunData {
         }
     }
 
-    /// Parses `timeseries.csv` text (header by name, so column order does not matter).
-    /// Columns the figures do not use may be absent; `file` names the source in errors.
+    /// Parses `timeseries.csv` text (`rrr3_sim::parse_timeseries`: header by name, every
+    /// column required); `file` names the source in errors.
     ///
     /// # Errors
-    /// [`PlotError::MissingColumn`], [`PlotError::BadCsv`].
+    /// [`PlotError::Read`] (a missing column, a bad line).
     pub fn records_from_csv(text: &str, file: &str) -> Result<Vec<Record>, PlotError> {
-        Self::records_from_lines(text.lines().map(Ok), file, usize::MAX)
+        Ok(rrr3_sim::parse_timeseries(text, file)?)
     }
 
-    /// As [`RunData::records_from_csv`], reading line by line and keeping at most about
-    /// `2 · max_records + 1` evenly strided records (always the first and the last): a CSV of
-    /// any length is read in bounded memory.
+    /// Reads a run directory written by `rrr3 run` (`rrr3_sim::read_timeseries` and
+    /// `rrr3_sim::read_run_end`): `timeseries.csv`, decimated to at most about `2 ·`
+    /// [`READ_DIR_MAX_RECORDS`] records, and the status from `summary.json` when it is there
+    /// (otherwise the run is taken as completed: a run cut off before its summary).
     ///
     /// # Errors
-    /// [`PlotError::Io`], [`PlotError::MissingColumn`], [`PlotError::BadCsv`].
-    pub fn records_from_reader(
-        reader: impl std::io::BufRead,
-        file: &Path,
-        max_records: usize,
-    ) -> Result<Vec<Record>, PlotError> {
-        let name = file.display().to_string();
-        let lines = reader.lines().map(|l| l.map_err(PlotError::io(file)));
-        Self::records_from_lines(lines, &name, max_records)
-    }
-
-    fn records_from_lines<S: AsRef<str>>(
-        lines: impl Iterator<Item = Result<S, PlotError>>,
-        file: &str,
-        max_records: usize,
-    ) -> Result<Vec<Record>, PlotError> {
-        let mut lines = lines.enumerate();
-        let header = match lines.next() {
-            Some((_, h)) => h?,
-            None => {
-                return Err(PlotError::BadCsv {
-                    file: file.to_string(),
-                    line: 1,
-                    reason: "empty file (no header)",
-                });
-            }
-        };
-        let header = header.as_ref();
-        let names: Vec<&str> = header.split(',').map(str::trim).collect();
-        let col = |name: &'static str| names.iter().position(|n| *n == name);
-        let mut idx = [0usize; 20];
-        for (k, name) in NEEDED.iter().enumerate() {
-            idx[k] = col(name).ok_or_else(|| PlotError::MissingColumn {
-                file: file.to_string(),
-                column: name,
-            })?;
-        }
-        let taus3 = col("taus3_nm");
-        let det = col("det_j_eta_phi");
-        let resid = col("loop_residual");
-        let ke = col("kinetic_energy_j");
-        let dth = [
-            col("dtheta1_rad_s"),
-            col("dtheta2_rad_s"),
-            col("dtheta3_rad_s"),
-        ];
-        let mut out = Vec::new();
-        let mut row = Vec::with_capacity(names.len());
-        // Decimation: keep every `stride`-th data row; when 2·max are kept, drop every other
-        // one and double the stride.
-        let max_records = max_records.max(1);
-        let (mut stride, mut n, mut last) = (1usize, 0usize, None);
-        for (i, line) in lines {
-            let line = line?;
-            let line = line.as_ref();
-            if line.trim().is_empty() {
-                continue;
-            }
-            row.clear();
-            for f in line.split(',') {
-                match f.trim().parse::<f64>() {
-                    Ok(v) if v.is_finite() => row.push(v),
-                    _ => {
-                        return Err(PlotError::BadCsv {
-                            file: file.to_string(),
-                            line: i + 1,
-                            reason: "a field is not a finite number",
-                        });
-                    }
-                }
-            }
-            if row.len() != names.len() {
-                return Err(PlotError::BadCsv {
-                    file: file.to_string(),
-                    line: i + 1,
-                    reason: "wrong number of fields",
-                });
-            }
-            let v = |k: usize| row[idx[k]];
-            let opt = |c: Option<usize>| c.map_or(0.0, |c| row[c]);
-            let rec = Record {
-                t_s: v(0),
-                config: Configuration {
-                    theta: [v(1), v(2), v(3)].into(),
-                    phi: [v(4), v(5), v(6)].into(),
-                    alpha: v(7),
-                },
-                theta_dot: [opt(dth[0]), opt(dth[1]), opt(dth[2])].into(),
-                position_m: [v(8), v(9)],
-                reference_m: [v(10), v(11)],
-                error_m: [v(12), v(13)],
-                s: v(14),
-                det_j_eta_phi: opt(det),
-                tau: [v(15), v(16), v(17)].into(),
-                tau_s: [v(18), v(19), opt(taus3)].into(),
-                // Not in the CSV: the command is taken as the applied torque, the estimate
-                // as the true error (what they are in the ideal loop).
-                tau_cmd: [v(15), v(16), v(17)].into(),
-                saturated: [false; 3],
-                error_est_m: [v(12), v(13)],
-                loop_residual_m: opt(resid),
-                kinetic_energy_j: opt(ke),
-                work_j: 0.0,
-            };
-            if n % stride == 0 {
-                out.push(rec);
-                last = None;
-                if max_records < usize::MAX / 2 && out.len() >= 2 * max_records {
-                    let mut k = 0;
-                    out.retain(|_| {
-                        k += 1;
-                        (k - 1) % 2 == 0
-                    });
-                    stride *= 2;
-                    // The row just kept sat at an odd place and went: it is the last so far.
-                    last = Some(rec);
-                }
-            } else {
-                last = Some(rec);
-            }
-            n += 1;
-        }
-        out.extend(last);
-        Ok(out)
-    }
-
-    /// Reads a run directory written by `rrr3 run`: `timeseries.csv`, decimated to at most
-    /// about `2 ·` [`READ_DIR_MAX_RECORDS`] records, and the status from `summary.json` when
-    /// it is there (otherwise the run is taken as completed).
-    ///
-    /// # Errors
-    /// [`PlotError::Io`], [`PlotError::BadCsv`], [`PlotError::MissingColumn`].
+    /// [`PlotError::Io`], [`PlotError::Read`].
     pub fn read_dir(dir: &Path) -> Result<Self, PlotError> {
-        let csv = dir.join("timeseries.csv");
+        let csv = dir.join(rrr3_sim::TIMESERIES_CSV);
         let f = std::fs::File::open(&csv).map_err(PlotError::io(&csv))?;
         let records =
-            Self::records_from_reader(std::io::BufReader::new(f), &csv, READ_DIR_MAX_RECORDS)?;
-        let status = std::fs::read_to_string(dir.join("summary.json"))
-            .ok()
-            .and_then(|s| serde_json::from_str::<serde_json::Value>(&s).ok())
-            .and_then(|v| {
-                let st = v.get("status")?.as_str()?;
-                if st == "completed" {
-                    Some(RunStatus::Completed)
-                } else {
-                    Some(RunStatus::Failed {
-                        reason: v.get("stop_reason")?.as_str()?.to_string(),
-                        detail: v.get("stop_detail")?.as_str()?.to_string(),
-                    })
-                }
-            })
-            .unwrap_or(RunStatus::Completed);
+            rrr3_sim::read_timeseries(std::io::BufReader::new(f), &csv, READ_DIR_MAX_RECORDS)?;
+        let status = match rrr3_sim::read_run_end(dir)? {
+            Some(e) if e.status != "completed" => RunStatus::Failed {
+                reason: e.stop_reason,
+                detail: e.stop_detail,
+            },
+            _ => RunStatus::Completed,
+        };
         Ok(Self { records, status })
     }
 

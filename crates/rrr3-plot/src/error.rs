@@ -20,24 +20,10 @@ pub enum PlotError {
         /// The allowed range.
         allowed: &'static str,
     },
-    /// A run's `timeseries.csv` could not be read as one.
-    #[error("{file}: line {line}: {reason}")]
-    BadCsv {
-        /// The file (or `<text>`).
-        file: String,
-        /// 1-based line number.
-        line: usize,
-        /// What is wrong.
-        reason: &'static str,
-    },
-    /// A run's `timeseries.csv` lacks a column the figures need.
-    #[error("{file}: missing column `{column}`")]
-    MissingColumn {
-        /// The file.
-        file: String,
-        /// The column.
-        column: &'static str,
-    },
+    /// A run directory could not be read (`rrr3_sim::read_timeseries`: a missing column,
+    /// a bad line, a summary without its fields).
+    #[error("reading the run")]
+    Read(#[from] rrr3_sim::SimError),
     /// Plotters failed while drawing a figure.
     #[error("drawing {figure}: {message}")]
     Draw {

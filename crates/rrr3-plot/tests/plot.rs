@@ -128,7 +128,7 @@ fn by_name<'a>(figs: &'a [FigureFile], name: &str) -> &'a FigureFile {
 fn a_csv_without_the_needed_columns_is_a_typed_error() {
     assert!(matches!(
         RunData::records_from_csv("t_s,x_m\n0,1\n", "x.csv"),
-        Err(PlotError::MissingColumn { .. })
+        Err(PlotError::Read(rrr3_sim::SimError::MissingColumn { .. }))
     ));
 }
 
@@ -154,7 +154,7 @@ fn csv_written_by_the_sim_reads_back() {
     let bad = lines.join("\n");
     assert!(matches!(
         RunData::records_from_csv(&bad, "t"),
-        Err(PlotError::BadCsv { line: 2, .. })
+        Err(PlotError::Read(rrr3_sim::SimError::RunFile { line: 2, .. }))
     ));
 }
 

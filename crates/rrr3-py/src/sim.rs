@@ -8,7 +8,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 use rrr3_sim::{
     CSV_COLUMNS, Grid, GridAxis, Record, Scenario, Shard, StopReason, Summary, record_row,
-    run_grid, summary_json, write_csv, write_summary,
+    run_grid, summary_json, write_csv, write_run_dir,
 };
 
 use crate::convert::{from_json, from_toml, to_toml};
@@ -330,21 +330,8 @@ impl PyRunResult {
     /// Writes ``timeseries.csv``, ``summary.json`` and ``scenario.toml`` into ``out_dir``
     /// (created if missing), exactly as ``rrr3 run --out DIR --no-plots`` does.
     fn write(&self, py: Python<'_>, out_dir: PathBuf) -> PyResult<()> {
-        py.detach(|| -> Result<(), rrr3_sim::SimError> {
-            std::fs::create_dir_all(&out_dir).map_err(|source| rrr3_sim::SimError::Io {
-                path: out_dir.display().to_string(),
-                source,
-            })?;
-            write_csv(&out_dir.join("timeseries.csv"), &self.records)?;
-            write_summary(&out_dir.join("summary.json"), &self.summary, &self.scenario)?;
-            let text = self.scenario.to_toml()?;
-            let p = out_dir.join("scenario.toml");
-            std::fs::write(&p, text).map_err(|source| rrr3_sim::SimError::Io {
-                path: p.display().to_string(),
-                source,
-            })
-        })
-        .map_err(errors::sim)
+        py.detach(|| write_run_dir(&out_dir, &self.scenario, &self.records, &self.summary))
+            .map_err(errors::sim)
     }
 
     /// Writes ``timeseries.csv`` alone to ``path``.

@@ -55,6 +55,24 @@ pub enum SimError {
         /// What is wrong (the field).
         why: String,
     },
+    /// A run directory's file that cannot be read as one (`line` 0: the whole file).
+    #[error("{file}: line {line}: {why}")]
+    RunFile {
+        /// The file.
+        file: String,
+        /// 1-based line number (0: not a line's fault).
+        line: usize,
+        /// What is wrong.
+        why: String,
+    },
+    /// A run's `timeseries.csv` lacks one of its columns.
+    #[error("{file}: no column `{column}`")]
+    MissingColumn {
+        /// The file.
+        file: String,
+        /// The column.
+        column: &'static str,
+    },
     /// Shards that do not merge into one grid.
     #[error("merge: {why}")]
     Merge {

@@ -8,7 +8,9 @@
 //! [`Record`]s and a [`StopReason`]. Scenarios are TOML files ([`Scenario`], the commented
 //! template [`PAPER_TEMPLATE`]); a scenario key can be set from outside the file through the
 //! same parser ([`Scenario::set`]). Runs are written as `timeseries.csv` and `summary.json`
-//! ([`write_csv`], [`write_summary`], [`summary_json`], columns [`CSV_COLUMNS`]); a corridor
+//! (the run directory: [`RunDirWriter`] as the run goes, [`write_run_dir`] after, and
+//! [`read_timeseries`], [`read_run_end`] to read it back;
+//! [`write_csv`], [`write_summary`], [`summary_json`], columns [`CSV_COLUMNS`]); a corridor
 //! as [`corridor_json`] and `corridor.csv` ([`write_corridor_csv`]). [`sweep()`]
 //! runs a scenario over a range of one parameter ([`SweepParam`]), and [`run_grid`] over the
 //! grid of values of any keys ([`GridAxis::parse`] reads a key's values as a user writes them),
@@ -22,6 +24,7 @@ mod grid;
 mod output;
 mod overrides;
 mod robust;
+mod run_dir;
 mod runner;
 #[allow(
     clippy::collapsible_if,
@@ -40,6 +43,10 @@ pub use output::{
     CSV_COLUMNS, CsvWriter, Outcome, RunStats, Summary, record_row, write_csv, write_summary,
 };
 pub use robust::{Actuators, Robustness, Sensors, normal6, plant_start, quantise};
+pub use run_dir::{
+    RunDirWriter, RunEnd, SCENARIO_TOML, SUMMARY_JSON, TIMESERIES_CSV, parse_timeseries,
+    read_run_end, read_timeseries, write_run_dir,
+};
 pub use runner::{
     ControlTiming, DEFAULT_OUTPUT_INTERVAL_S, DEFAULT_S_STOP, Integrator, KeepRecords, PAPER_DT_S,
     PAPER_DURATION_S, Record, RecordSink, RunOptions, RunResult, RunSettings, Simulation, Stage,

@@ -10,8 +10,8 @@ use anyhow::{Context, Result, bail};
 use rrr3_geometry::WorkingMode;
 use rrr3_plot::{RunContext, RunData, RunFigureOptions, Snapshots, write_run_figures};
 use rrr3_sim::{
-    ControllerKind, CsvWriter, IntegratorKind, KeepRecords, Outcome, PotentialKind, RunOptions,
-    RunResult, Scenario, Simulation, StopReason, Summary, write_summary,
+    ControllerKind, IntegratorKind, KeepRecords, Outcome, PotentialKind, RunDirWriter, RunOptions,
+    RunResult, Scenario, Simulation, StopReason, Summary,
 };
 
 use crate::common::*;
@@ -229,8 +229,8 @@ pub(crate) fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
     })
 }
 
-/// Runs `sim` into `dir`: scenario.toml first, then the records streamed to timeseries.csv
-/// as the run goes, then summary.json. The result keeps `keep` of the records.
+/// Runs `sim` into the run directory `dir` (`rrr3_sim::RunDirWriter`): scenario.toml first,
+/// then the records streamed to timeseries.csv as the run goes, then summary.json. The result keeps `keep` of the records.
 pub(crate) fn run_to_files(
     dir: &Path,
     sc: &Scenario,
@@ -239,9 +239,7 @@ pub(crate) fn run_to_files(
     interrupt: &AtomicBool,
     progress: Option<&mut dyn FnMut(f64)>,
 ) -> Result<(RunResult, Summary)> {
-    std::fs::write(dir.join("scenario.toml"), sc.to_toml()?)
-        .with_context(|| format!("writing {}", dir.join("scenario.toml").display()))?;
-    let mut csv = CsvWriter::create(&dir.join("timeseries.csv"))?;
+    let mut files = RunDirWriter::create(dir, sc)?;
     #[allow(
         clippy::needless_match,
         reason = "the match re-borrows: it shortens the closure's lifetime to this call's, which `&mut dyn` (invariant in it) does not do by itself"
@@ -252,13 +250,12 @@ pub(crate) fn run_to_files(
     };
     let run = sim.run_with(RunOptions {
         keep,
-        sink: Some(&mut csv),
+        sink: Some(&mut files),
         progress,
         interrupt: Some(interrupt),
     })?;
-    csv.finish()?;
     let summary = Summary::of(&run);
-    write_summary(&dir.join("summary.json"), &summary, sc)?;
+    files.finish(&summary, sc)?;
     Ok((run, summary))
 }
 
