@@ -1,18 +1,19 @@
 //! What the commands share: the interrupt handlers, the value enums of the flags, the
-//! number-list parser, the scenario loader and the owned parts of a scenario.
+//! number-list parser, the scenario loader, the owned parts of a scenario, the labels of a
+//! scenario's controller and the progress bar.
 
+use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use crate::cmd::run::{controller_label, run_label};
 use anyhow::{Context, Result, anyhow, bail};
 use clap::ValueEnum;
 use rrr3_control::Reference;
 use rrr3_geometry::{Manipulator, WorkingMode};
 use rrr3_plot::RunContext;
-use rrr3_sim::Scenario;
+use rrr3_sim::{ControllerKind, PotentialKind, Scenario};
 
 /// Exit status of a command ended by a signal, as shells report it: 128 + the signal (130
 /// for Ctrl-C, 143 for SIGTERM).
@@ -168,4 +169,63 @@ pub(crate) fn run_distances(
     run: Option<&rrr3_plot::RunData>,
 ) -> Option<Vec<f64>> {
     run.map(|r| rrr3_analysis::path_distances_at(reference, r.records.iter().map(|x| x.t_s)))
+}
+
+/// How the figures' subtitles name the control law.
+pub(crate) fn controller_label(sc: &Scenario) -> String {
+    let c = &sc.controller;
+    match c.kind {
+        ControllerKind::Paper => format!(
+            "paper controller, k = {} N·m, P = {}",
+            c.k_nm,
+            match c.potential {
+                PotentialKind::Det => "|det Jηφ|",
+                PotentialKind::S => "|S|",
+            }
+        ),
+        ControllerKind::NoAvoidance => "no-avoidance controller".into(),
+        ControllerKind::FixedOrientation => "fixed-orientation controller".into(),
+        ControllerKind::Servo => format!("orientation servo, k = {} N·m", c.k_nm),
+        ControllerKind::Barrier => format!(
+            "log-barrier controller, k = {} N·m, c = {} /s",
+            c.k_nm,
+            c.null_damping_per_s
+                .unwrap_or(rrr3_sim::BARRIER_NULL_DAMPING_PER_S)
+        ),
+        ControllerKind::Planned => format!(
+            "planned (corridor, ρ = {} rad/m)",
+            sc.corridor.max_turn_rad_per_m
+        ),
+    }
+}
+
+/// How the figures' legends name a run of this scenario's controller.
+pub(crate) fn run_label(sc: &Scenario) -> &'static str {
+    match sc.controller.kind {
+        ControllerKind::Paper if sc.controller.k_nm > 0.0 => "with avoidance",
+        ControllerKind::Paper => "with avoidance at k = 0",
+        ControllerKind::NoAvoidance => "without avoidance",
+        ControllerKind::FixedOrientation => "at fixed orientation",
+        ControllerKind::Servo => "with the orientation servo",
+        ControllerKind::Barrier => "with the log barrier",
+        ControllerKind::Planned => "along the planned corridor",
+    }
+}
+
+/// The progress bar of `len` `units` (`"runs"`, `"designs"`): on stderr when it is a
+/// terminal, hidden otherwise.
+pub(crate) fn progress_bar(len: usize, units: &str) -> indicatif::ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::with_draw_target(
+        Some(len as u64),
+        indicatif::ProgressDrawTarget::stderr(),
+    );
+    if let Ok(style) = indicatif::ProgressStyle::with_template(&format!(
+        "rrr3: {{bar:30}} {{pos}}/{{len}} {units}, {{elapsed}} elapsed, ETA {{eta}} {{msg}}"
+    )) {
+        bar.set_style(style);
+    }
+    bar
 }

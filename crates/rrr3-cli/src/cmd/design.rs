@@ -191,7 +191,7 @@ pub(crate) fn cmd_design(a: &DesignArgs) -> Result<ExitCode> {
         options.particles_for(p.vars().len()),
         a.seed
     );
-    let bar = super::sweep::progress_bar(a.budget, "designs");
+    let bar = crate::common::progress_bar(a.budget, "designs");
     let best_so_far = Mutex::new(0.0f64);
     let on_done = |e: &Evaluation| {
         if let Ok(mut b) = best_so_far.lock()

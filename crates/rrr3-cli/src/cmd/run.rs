@@ -272,47 +272,6 @@ pub(crate) fn run_for_figure(sim: &Simulation) -> RunData {
     }
 }
 
-/// How the figures' subtitles name the control law.
-pub(crate) fn controller_label(sc: &Scenario) -> String {
-    let c = &sc.controller;
-    match c.kind {
-        ControllerKind::Paper => format!(
-            "paper controller, k = {} N·m, P = {}",
-            c.k_nm,
-            match c.potential {
-                PotentialKind::Det => "|det Jηφ|",
-                PotentialKind::S => "|S|",
-            }
-        ),
-        ControllerKind::NoAvoidance => "no-avoidance controller".into(),
-        ControllerKind::FixedOrientation => "fixed-orientation controller".into(),
-        ControllerKind::Servo => format!("orientation servo, k = {} N·m", c.k_nm),
-        ControllerKind::Barrier => format!(
-            "log-barrier controller, k = {} N·m, c = {} /s",
-            c.k_nm,
-            c.null_damping_per_s
-                .unwrap_or(rrr3_sim::BARRIER_NULL_DAMPING_PER_S)
-        ),
-        ControllerKind::Planned => format!(
-            "planned (corridor, ρ = {} rad/m)",
-            sc.corridor.max_turn_rad_per_m
-        ),
-    }
-}
-
-/// How the figures' legends name a run of this scenario's controller.
-pub(crate) fn run_label(sc: &Scenario) -> &'static str {
-    match sc.controller.kind {
-        ControllerKind::Paper if sc.controller.k_nm > 0.0 => "with avoidance",
-        ControllerKind::Paper => "with avoidance at k = 0",
-        ControllerKind::NoAvoidance => "without avoidance",
-        ControllerKind::FixedOrientation => "at fixed orientation",
-        ControllerKind::Servo => "with the orientation servo",
-        ControllerKind::Barrier => "with the log barrier",
-        ControllerKind::Planned => "along the planned corridor",
-    }
-}
-
 /// The figures' view of a built simulation.
 pub(crate) fn sim_context<'a>(
     sc: &'a Scenario,

@@ -6,7 +6,7 @@
 //! (`GridAxis::parse`, `Grid`, `Shard`, `run_grid_with_progress`, `SweepFile`); this module
 //! reads the arguments, draws the progress bar, prints the table and draws the figures.
 
-use std::io::{IsTerminal as _, Write as _};
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -185,24 +185,6 @@ fn label(v: &Value) -> String {
     }
 }
 
-/// The progress bar of `len` `units` (`"runs"`, `"designs"`): on stderr when it is a
-/// terminal, hidden otherwise.
-pub(crate) fn progress_bar(len: usize, units: &str) -> indicatif::ProgressBar {
-    if !std::io::stderr().is_terminal() {
-        return indicatif::ProgressBar::hidden();
-    }
-    let bar = indicatif::ProgressBar::with_draw_target(
-        Some(len as u64),
-        indicatif::ProgressDrawTarget::stderr(),
-    );
-    if let Ok(style) = indicatif::ProgressStyle::with_template(&format!(
-        "rrr3: {{bar:30}} {{pos}}/{{len}} {units}, {{elapsed}} elapsed, ETA {{eta}} {{msg}}"
-    )) {
-        bar.set_style(style);
-    }
-    bar
-}
-
 pub(crate) fn cmd_sweep(a: &SweepArgs) -> Result<std::process::ExitCode> {
     if let Some(SweepAction::Merge {
         dirs,
@@ -238,7 +220,7 @@ pub(crate) fn cmd_sweep(a: &SweepArgs) -> Result<std::process::ExitCode> {
         },
         sc.name
     );
-    let bar = progress_bar(range.len(), "runs");
+    let bar = crate::common::progress_bar(range.len(), "runs");
     let failures = AtomicUsize::new(0);
     let on_done = |_: usize, s: &rrr3_sim::Summary| {
         if s.status != Outcome::Completed {
