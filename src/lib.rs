@@ -14,7 +14,8 @@
 //! | control | [`control`] | [`rrr3-control`](https://docs.rs/rrr3-control) | references (paths × time scalings); the paper's control law, two baselines and three laws beyond the paper |
 //! | analysis | [`analysis`] | [`rrr3-analysis`](https://docs.rs/rrr3-analysis) | maps of S: the atlas over the workspace, S over (path, α), contours, the orientation corridor |
 //! | sim | [`sim`] | [`rrr3-sim`](https://docs.rs/rrr3-sim) | RK4 / Dormand–Prince runner, ZOH control, scenarios, CSV/JSON outputs, sweeps |
-//! | plot | [`plot`] | [`rrr3-plot`](https://docs.rs/rrr3-plot) | run figures (the paper's figs. 2, 4–10), atlas figures, GIF animation |
+//! | design | [`design`] | [`rrr3-design`](https://docs.rs/rrr3-design) | dimensional synthesis: the geometry that widens a task's corridor, Pareto fronts |
+//! | plot | `plot` | [`rrr3-plot`](https://docs.rs/rrr3-plot) | run figures (the paper's figs. 2, 4–10), atlas figures, GIF animation; the default feature `plot` (`default-features = false` builds without plotters, png and gif) |
 //!
 //! The command `rrr3` is the crate `rrr3-cli`. [`reference`](mod@reference) holds the reference
 //! problems (the paper's manipulator, start pose and a seeded step) that the tests, examples
@@ -40,6 +41,7 @@ pub use rrr3_control as control;
 pub use rrr3_design as design;
 pub use rrr3_dynamics as dynamics;
 pub use rrr3_geometry as geometry;
+#[cfg(feature = "plot")]
 pub use rrr3_plot as plot;
 pub use rrr3_sim as sim;
 pub use rrr3_velocity as velocity;
