@@ -224,19 +224,7 @@ pub fn forward_kinematics_all(
             });
         }
     }
-    // Choose the shift α0 so that t = ∞ is far from a root.
-    let mut best: Option<(f64, [f64; 9], f64)> = None;
-    for alpha0 in [0.0, 1.1, 2.3, -0.7, 0.4] {
-        let f = fk_polynomial_deg8(m, theta, alpha0);
-        let ratio = f[8].abs() / max_abs(&f).max(f64::MIN_POSITIVE);
-        if best.as_ref().is_none_or(|b| ratio > b.2) {
-            best = Some((alpha0, f, ratio));
-        }
-        if ratio > 1e-3 {
-            break;
-        }
-    }
-    let (alpha0, f, _) = best.expect("at least one shift was tried");
+    let (alpha0, f) = shifted_polynomial(m, theta);
     let (q6, rem) = deflate_isotropic(&f);
     let (coeffs, degree): (Vec<f64>, usize) = if rem <= 1e-9 * max_abs(&f) {
         (q6.to_vec(), 6)
@@ -258,69 +246,10 @@ pub fn forward_kinematics_all(
     let el = [elbow(0), elbow(1), elbow(2)];
     let mut sols: Vec<FkSolution> = Vec::new();
     for t in roots {
-        let alpha = alpha0 + 2.0 * t.atan();
-        let (sa, ca) = alpha.sin_cos();
-        // p1 from the two differenced equations (Cramer), then each φ_i from its vertex.
-        let mut rows = [[0.0; 3]; 2];
-        for (k, j) in [1usize, 2].into_iter().enumerate() {
-            let v = m.vertex(j);
-            let w = [ca * v[0] - sa * v[1], sa * v[0] + ca * v[1]];
-            let aj = el[j];
-            let a1 = el[0];
-            let rhs = m.r(j).powi(2) - m.r(0).powi(2) + (a1[0] * a1[0] + a1[1] * a1[1])
-                - (v[0] * v[0] + v[1] * v[1])
-                + 2.0 * (aj[0] * w[0] + aj[1] * w[1])
-                - (aj[0] * aj[0] + aj[1] * aj[1]);
-            rows[k] = [
-                2.0 * (w[0] + a1[0] - aj[0]),
-                2.0 * (w[1] + a1[1] - aj[1]),
-                rhs,
-            ];
+        let start = start_at_root(m, theta, &el, alpha0 + 2.0 * t.atan());
+        if let Some(sol) = polished_solution(m, &start, &sols) {
+            sols.push(sol);
         }
-        let det = rows[0][0] * rows[1][1] - rows[1][0] * rows[0][1];
-        let p1 = if det.abs() > 1e-14 {
-            [
-                (rows[0][2] * rows[1][1] - rows[1][2] * rows[0][1]) / det,
-                (rows[0][0] * rows[1][2] - rows[1][0] * rows[0][2]) / det,
-            ]
-        } else {
-            // Degenerate linear system: start Newton from the first elbow's circle.
-            [el[0][0] + m.r(0), el[0][1]]
-        };
-        let mut phi = Vector3::zeros();
-        for i in 0..3 {
-            let v = m.vertex(i);
-            let p = [p1[0] + ca * v[0] - sa * v[1], p1[1] + sa * v[0] + ca * v[1]];
-            phi[i] = (p[1] - el[i][1]).atan2(p[0] - el[i][0]);
-        }
-        let start = Configuration {
-            theta: *theta,
-            phi,
-            alpha: crate::wrap_angle(alpha),
-        };
-        let (mut q, res, _) = newton_polish(m, &start, 1e-15, 30);
-        if !(res <= FK_ACCEPT_RESIDUAL_M) {
-            continue;
-        }
-        for k in 0..3 {
-            q.phi[k] = crate::wrap_angle(q.phi[k]);
-        }
-        q.alpha = crate::wrap_angle(q.alpha);
-        let dup = sols.iter().any(|s| {
-            (0..3).all(|k| angle_close(s.config.phi[k], q.phi[k], FK_DEDUPE_RAD))
-                && angle_close(s.config.alpha, q.alpha, FK_DEDUPE_RAD)
-        });
-        if dup {
-            continue;
-        }
-        let tr = Trig::new(&q);
-        sols.push(FkSolution {
-            config: q,
-            mode: WorkingMode::of(&q),
-            s: singularity_s(&tr),
-            residual: eta(m, &tr).amax(),
-            centroid_m: crate::closure::centroid(m, &tr),
-        });
     }
     sols.sort_by(|a, b| a.config.alpha.total_cmp(&b.config.alpha));
     Ok((
@@ -332,6 +261,104 @@ pub fn forward_kinematics_all(
             coefficients: coeffs,
         },
     ))
+}
+
+/// The degree-8 polynomial in `t = tan((α − α0)/2)` with the shift α0 chosen so that
+/// `t = ∞` is far from a root (its leading coefficient not small against the others).
+fn shifted_polynomial(m: &Manipulator, theta: &Vector3<f64>) -> (f64, [f64; 9]) {
+    let mut best: Option<(f64, [f64; 9], f64)> = None;
+    for alpha0 in [0.0, 1.1, 2.3, -0.7, 0.4] {
+        let f = fk_polynomial_deg8(m, theta, alpha0);
+        let ratio = f[8].abs() / max_abs(&f).max(f64::MIN_POSITIVE);
+        if best.as_ref().is_none_or(|b| ratio > b.2) {
+            best = Some((alpha0, f, ratio));
+        }
+        if ratio > 1e-3 {
+            break;
+        }
+    }
+    let (alpha0, f, _) = best.expect("at least one shift was tried");
+    (alpha0, f)
+}
+
+/// The configuration at a root's orientation α, elbows `el`: the first vertex p1 from the
+/// two differenced loop equations (Cramer), then each φ_i from its vertex; Newton's start.
+fn start_at_root(
+    m: &Manipulator,
+    theta: &Vector3<f64>,
+    el: &[[f64; 2]; 3],
+    alpha: f64,
+) -> Configuration {
+    let (sa, ca) = alpha.sin_cos();
+    let mut rows = [[0.0; 3]; 2];
+    for (k, j) in [1usize, 2].into_iter().enumerate() {
+        let v = m.vertex(j);
+        let w = [ca * v[0] - sa * v[1], sa * v[0] + ca * v[1]];
+        let aj = el[j];
+        let a1 = el[0];
+        let rhs = m.r(j).powi(2) - m.r(0).powi(2) + (a1[0] * a1[0] + a1[1] * a1[1])
+            - (v[0] * v[0] + v[1] * v[1])
+            + 2.0 * (aj[0] * w[0] + aj[1] * w[1])
+            - (aj[0] * aj[0] + aj[1] * aj[1]);
+        rows[k] = [
+            2.0 * (w[0] + a1[0] - aj[0]),
+            2.0 * (w[1] + a1[1] - aj[1]),
+            rhs,
+        ];
+    }
+    let det = rows[0][0] * rows[1][1] - rows[1][0] * rows[0][1];
+    let p1 = if det.abs() > 1e-14 {
+        [
+            (rows[0][2] * rows[1][1] - rows[1][2] * rows[0][1]) / det,
+            (rows[0][0] * rows[1][2] - rows[1][0] * rows[0][2]) / det,
+        ]
+    } else {
+        // Degenerate linear system: start Newton from the first elbow's circle.
+        [el[0][0] + m.r(0), el[0][1]]
+    };
+    let mut phi = Vector3::zeros();
+    for i in 0..3 {
+        let v = m.vertex(i);
+        let p = [p1[0] + ca * v[0] - sa * v[1], p1[1] + sa * v[0] + ca * v[1]];
+        phi[i] = (p[1] - el[i][1]).atan2(p[0] - el[i][0]);
+    }
+    Configuration {
+        theta: *theta,
+        phi,
+        alpha: crate::wrap_angle(alpha),
+    }
+}
+
+/// Newton's polish of a root's start: the solution, or `None` if it does not close the
+/// loop or repeats one of `found`.
+fn polished_solution(
+    m: &Manipulator,
+    start: &Configuration,
+    found: &[FkSolution],
+) -> Option<FkSolution> {
+    let (mut q, res, _) = newton_polish(m, start, 1e-15, 30);
+    if !(res <= FK_ACCEPT_RESIDUAL_M) {
+        return None;
+    }
+    for k in 0..3 {
+        q.phi[k] = crate::wrap_angle(q.phi[k]);
+    }
+    q.alpha = crate::wrap_angle(q.alpha);
+    let dup = found.iter().any(|s| {
+        (0..3).all(|k| angle_close(s.config.phi[k], q.phi[k], FK_DEDUPE_RAD))
+            && angle_close(s.config.alpha, q.alpha, FK_DEDUPE_RAD)
+    });
+    if dup {
+        return None;
+    }
+    let tr = Trig::new(&q);
+    Some(FkSolution {
+        config: q,
+        mode: WorkingMode::of(&q),
+        s: singularity_s(&tr),
+        residual: eta(m, &tr).amax(),
+        centroid_m: crate::closure::centroid(m, &tr),
+    })
 }
 
 /// Options of [`follow_branch`].
@@ -482,6 +509,10 @@ fn follow_rec(
 }
 
 #[inline]
+// One piece on purpose (about 120 lines): it is the per-step hot path (predictor, Newton
+// corrector, branch check). Split into a corrector and a check function it cost 0.15 % more
+// instructions on `rrr3 run` (451.7 M -> 452.4 M, callgrind, release; 453.0 M with
+// `#[inline(always)]`), for no change in results.
 fn follow_once(
     m: &Manipulator,
     prev: &Configuration,
