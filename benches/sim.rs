@@ -6,9 +6,8 @@
 //!   (branch-following FK predicted from the step's start, the velocity set, the reduced
 //!   model), the singularity check, the task-priority law ([`Controller::compute`]) and
 //!   [`Reduced::forward`]; the fourth evaluation is at the step's end (the next step's first
-//!   stage). The state is the paper run's at t = 0.5 s (moving, |S| ≈ 1.36). The setup
-//!   checks the step against the run: one step from the paper's start gives, bit for bit,
-//!   the run's record.
+//!   stage). The state is the paper run's at t = 0.5 s (moving, |S| ≈ 1.36). That the step
+//!   is the run's own, bit for bit, is a test (`tests/sim.rs`), not part of the bench.
 //! - `paper_scenario`: the whole 2.5 s paper run at dt = 1e-4 s (25 000 steps, 100 000
 //!   evaluations, every step recorded) with [`Simulation::run`], the scenario built once.
 //! - `sweep_100`: the issue-13 sweep target, 100 paper runs at dt = 1e-3 s

@@ -230,11 +230,11 @@ fn closed_loop_steps_allocate_nothing() {
     let sim = rrr3::sim::Scenario::paper()
         .build(std::path::Path::new("."))
         .expect("the paper's scenario builds");
-    let q = &sim.start;
+    let q = sim.start();
     let mut y = rrr3::sim::State::from_column_slice(&[
         q.theta[0], q.theta[1], q.theta[2], 0.0, 0.0, 0.0, 0.0,
     ]);
-    let kin = rrr3::velocity::Kinematics::new(sim.model.manipulator(), q).expect("regular start");
+    let kin = rrr3::velocity::Kinematics::new(sim.model().manipulator(), q).expect("regular start");
     let mut cur = sim.evaluate(0.0, &y, &kin).expect("regular start");
     let mut next = cur.clone();
     let dt = 1e-4;

@@ -176,10 +176,10 @@ fn a_plant_with_link_length_errors_closes_its_own_loops() {
     sc.plant.passive_length_error_m = rrr3::sim::PerLeg::Each([-0.00167, 0.00167, 0.0]);
     sc.plant.platform_side_error_m = 0.00135;
     let sim = sc.build(Path::new(".")).unwrap();
-    let plant = sim.plant.as_ref().expect("a plant of its own");
+    let plant = sim.plant().expect("a plant of its own");
     assert_ne!(
         plant.manipulator().spec().active_length_m,
-        sim.model.manipulator().spec().active_length_m
+        sim.model().manipulator().spec().active_length_m
     );
     let res = sim.run();
     assert_eq!(res.stop.tag(), "completed");
@@ -193,7 +193,7 @@ fn a_plant_with_link_length_errors_closes_its_own_loops() {
         assert!(own <= 1e-12, "t = {}: |η_plant| = {own:e}", r.t_s);
         assert!(r.loop_residual_m <= 1e-12);
         // … and not the model's: millimetre length errors leave millimetre residuals.
-        nominal_min = nominal_min.min(closure::eta(sim.model.manipulator(), &trig).amax());
+        nominal_min = nominal_min.min(closure::eta(sim.model().manipulator(), &trig).amax());
         let d = [
             r.error_m[0] - r.error_est_m[0],
             r.error_m[1] - r.error_est_m[1],

@@ -881,20 +881,20 @@ fn run_path(
 ) -> (rrr3::control::Reference, RunResult) {
     let mut sc = Scenario::from_toml(path_toml).unwrap_or_else(|e| panic!("{tag}: {e}"));
     let probe = sc.build(base).unwrap_or_else(|e| panic!("{tag}: {e}"));
-    sc.run.duration_s = probe.reference.duration_s() + 0.05;
+    sc.run.duration_s = probe.reference().duration_s() + 0.05;
     let sim = sc.build(base).unwrap_or_else(|e| panic!("{tag}: {e}"));
     let r = sim.run();
     assert_eq!(r.stop, StopReason::Completed, "{tag}");
     let e = e_max(&r.records);
-    let bound = e_bound(&sim.reference);
+    let bound = e_bound(sim.reference());
     assert!(e < bound, "{tag}: max |e| = {e:e} m, bound {bound:e} m");
-    let end = sim.reference.at(sim.reference.duration_s()).r;
+    let end = sim.reference().at(sim.reference().duration_s()).r;
     let last = r.records.last().unwrap();
     assert!(
         (last.position_m[0] - end[0]).hypot(last.position_m[1] - end[1]) < bound,
         "{tag}: ends at the end of the path"
     );
-    (sim.reference, r)
+    (sim.reference().clone(), r)
 }
 
 #[test]
@@ -983,7 +983,7 @@ fn csv_path_runs_and_passes_through_its_points() {
         .expect("spline")
         .build(Path::new("."))
         .expect("builds");
-    assert_eq!(reference, spline.reference);
+    assert_eq!(&reference, spline.reference());
     for p in &POINTS[1..3] {
         let (d, bound) = distance_to_reference(&reference, *p, 100_000);
         assert!(
@@ -1031,4 +1031,152 @@ fn quintic_time_scaling_runs() {
         Path::new("."),
         |_| E_MAX_SMOOTH_M,
     );
+}
+
+// ---------------------------------------------------------------------------------------------
+// A simulation assembled in code (issue 20, defect 2), and the runner's public step.
+
+/// Settings that would never end a run are refused where the simulation is built, with the
+/// field and the value: RK4 at `dt_s = 0` took `usize::MAX` steps, Dormand–Prince at
+/// `output_interval_s = 0` did not advance, and an infinite duration never ends. The paper's
+/// settings build.
+#[test]
+fn the_builder_refuses_settings_that_would_not_end_naming_the_field() {
+    use rrr3::sim::{ControlTiming, Integrator, RunSettings, Simulation};
+    let build = |settings: RunSettings| {
+        Simulation::builder(
+            rrr3::dynamics::Model::paper(),
+            Scenario::paper().controller(),
+            rrr3::control::Reference::paper_circle(),
+            rrr3::geometry::WorkingMode::PAPER,
+            rrr3::reference::PAPER_START_POSE,
+        )
+        .settings(settings)
+        .build()
+    };
+    let paper = RunSettings::paper();
+    assert!(build(paper).is_ok(), "the paper's settings build");
+    // Built from the paper's by setting fields (the type is `#[non_exhaustive]`).
+    let with = |f: &dyn Fn(&mut RunSettings)| {
+        let mut s = paper;
+        f(&mut s);
+        s
+    };
+    let dopri = |rtol: f64, max_step_s: f64| Integrator::DormandPrince {
+        rtol,
+        atol: 1e-10,
+        max_step_s,
+    };
+    let cases = [
+        (
+            with(&|s| s.integrator = Integrator::Rk4 { dt_s: 0.0 }),
+            "integrator.dt_s",
+            0.0,
+        ),
+        (
+            with(&|s| s.integrator = Integrator::Rk4 { dt_s: -1e-4 }),
+            "integrator.dt_s",
+            -1e-4,
+        ),
+        (
+            with(&|s| {
+                s.integrator = dopri(1e-8, 1e-3);
+                s.output_interval_s = 0.0;
+            }),
+            "output_interval_s",
+            0.0,
+        ),
+        (
+            with(&|s| s.integrator = dopri(1e-8, 0.0)),
+            "integrator.max_step_s",
+            0.0,
+        ),
+        (
+            with(&|s| s.integrator = dopri(0.0, 1e-3)),
+            "integrator.rtol",
+            0.0,
+        ),
+        (
+            with(&|s| s.duration_s = f64::INFINITY),
+            "duration_s",
+            f64::INFINITY,
+        ),
+        (
+            with(&|s| s.control = ControlTiming::Sampled { rate_hz: 0.0 }),
+            "control.rate_hz",
+            0.0,
+        ),
+        (with(&|s| s.s_stop = f64::NAN), "s_stop", f64::NAN),
+    ];
+    for (settings, want_field, want_value) in cases {
+        match build(settings) {
+            Err(e @ SimError::InvalidSettings { field, value, .. }) => {
+                assert_eq!(field, want_field, "{e}");
+                assert!(
+                    value.to_bits() == want_value.to_bits(),
+                    "{want_field}: value {value} in {e}"
+                );
+                let msg = e.to_string();
+                assert!(msg.contains(want_field), "{msg}");
+            }
+            Err(other) => panic!("{want_field}: another error: {other:?}"),
+            Ok(_) => panic!("{want_field} = {want_value}: built"),
+        }
+    }
+}
+
+/// Steps of the step check: well below the runner's `FRESH_TRIG_EVERY` (256), where the run
+/// calls `sin_cos` afresh and [`rrr3::sim::Simulation::step`] does not.
+const STEP_CHECK_STEPS: usize = 40;
+
+/// [`rrr3::sim::Simulation::step`], the RK4 step that `benches/sim.rs` times, is the run's own:
+/// chained from the run's first stage, alternating two stages as the run does, it gives every
+/// record of [`rrr3::sim::Simulation::run`] bit for bit (θ, θ̇, the passive angles, W). The
+/// step is a power of two, 2⁻¹³ s, so that `t + dt` (what `step` adds) and `(k + 1)·dt` (what
+/// the run multiplies) are the same number.
+#[test]
+fn the_public_step_is_the_runs_step_bit_for_bit() {
+    let mut sc = Scenario::paper();
+    let dt = 1.0 / 8192.0;
+    sc.integrator.dt_s = dt;
+    sc.integrator.output_interval_s = dt;
+    sc.run.duration_s = STEP_CHECK_STEPS as f64 * dt;
+    let sim = sc
+        .build(Path::new("."))
+        .expect("the paper's scenario builds");
+    let run = sim.run();
+    assert_eq!(run.stop, StopReason::Completed);
+    assert_eq!(
+        run.records.len(),
+        STEP_CHECK_STEPS + 1,
+        "every step recorded"
+    );
+    let (q0, td0) = (sim.start(), sim.theta_dot0());
+    let mut y = rrr3::sim::State::from_column_slice(&[
+        q0.theta[0],
+        q0.theta[1],
+        q0.theta[2],
+        td0[0],
+        td0[1],
+        td0[2],
+        0.0,
+    ]);
+    let kin0 = rrr3::velocity::Kinematics::new(sim.model().manipulator(), q0).expect("regular");
+    let mut cur = sim.evaluate(0.0, &y, &kin0).expect("regular start");
+    let mut next = cur.clone();
+    for (k, rec) in run.records.iter().enumerate().skip(1) {
+        let t = (k - 1) as f64 * dt;
+        y = sim
+            .step(t, dt, &y, &cur, &mut next)
+            .expect("a regular step");
+        std::mem::swap(&mut cur, &mut next);
+        assert_eq!(rec.t_s, t + dt, "step {k}");
+        assert_eq!(
+            rec.config.theta.as_slice(),
+            &y.as_slice()[0..3],
+            "θ, step {k}"
+        );
+        assert_eq!(rec.theta_dot.as_slice(), &y.as_slice()[3..6], "θ̇, step {k}");
+        assert_eq!(rec.work_j, y[6], "W, step {k}");
+    }
 }

@@ -220,26 +220,11 @@ impl ClosedLoop {
         let sim = sc
             .build(Path::new("."))
             .expect("the paper's scenario builds");
-        let Integrator::Rk4 { dt_s } = sim.settings.integrator else {
+        let Integrator::Rk4 { dt_s } = sim.settings().integrator else {
             panic!("the paper's scenario integrates with RK4");
         };
-        // The public step against the run: one step from the start gives the run's record.
-        let y0 = state_of(&sim.start.theta, &sim.theta_dot0, 0.0);
-        let kin0 = Kinematics::new(sim.model.manipulator(), &sim.start).expect("regular start");
-        let first = sim.evaluate(0.0, &y0, &kin0).expect("regular start");
-        let mut end = first.clone();
-        let y1 = sim
-            .step(0.0, dt_s, &y0, &first, &mut end)
-            .expect("a regular step");
-        let mut one = sc.clone();
-        one.run.duration_s = dt_s;
-        let rec = one.build(Path::new(".")).expect("builds").run().records[1];
-        assert_eq!(
-            rec.config.theta,
-            Vector3::new(y1[0], y1[1], y1[2]),
-            "Simulation::step = Simulation::run"
-        );
-        assert_eq!(rec.work_j, y1[6]);
+        // `Simulation::step` is the run's own step bit for bit: tests/sim.rs
+        // (`the_public_step_is_the_runs_step_bit_for_bit`) checks it under `cargo test`.
         // The state at STEP_AT_S of the paper's run.
         let mut part = sc.clone();
         part.run.duration_s = STEP_AT_S;
@@ -247,7 +232,7 @@ impl ClosedLoop {
         assert_eq!(run.stop, StopReason::Completed);
         let last = run.records.last().expect("records");
         let y = state_of(&last.config.theta, &last.theta_dot, last.work_j);
-        let q = Kinematics::new(sim.model.manipulator(), &last.config).expect("regular");
+        let q = Kinematics::new(sim.model().manipulator(), &last.config).expect("regular");
         let start = sim.evaluate(last.t_s, &y, &q).expect("regular");
         Self {
             sim,

@@ -22,6 +22,17 @@ pub enum SimError {
         /// The allowed range.
         allowed: &'static str,
     },
+    /// A [`crate::RunSettings`] value would not give a run that ends (a library caller's
+    /// settings; a scenario file's are checked, with their keys, as it is read).
+    #[error("run settings: `{field}` = {value} is out of range: {allowed}")]
+    InvalidSettings {
+        /// The field, e.g. `integrator.dt_s` (`Integrator::Rk4 { dt_s }`).
+        field: &'static str,
+        /// The value given.
+        value: f64,
+        /// The allowed range.
+        allowed: &'static str,
+    },
     /// The scenario file could not be parsed (syntax, unknown key, wrong type).
     #[error("scenario: at `{key}`: {message}")]
     Parse {

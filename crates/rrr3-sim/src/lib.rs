@@ -1,7 +1,8 @@
 #![doc = include_str!("../README.md")]
 //! ## The API
 //!
-//! [`Simulation`] integrates the closed loop on the state `(θ, θ̇, W)` with fixed-step RK4 or
+//! [`Simulation`] (built by [`Simulation::builder`], which checks its [`RunSettings`])
+//! integrates the closed loop on the state `(θ, θ̇, W)` with fixed-step RK4 or
 //! adaptive Dormand–Prince 5(4) ([`Integrator`]), running branch-following FK at every stage,
 //! with the controller either continuous (inside every stage) or sampled with a zero-order hold
 //! ([`ControlTiming`]); settings are [`RunSettings`]. A run gives a [`RunResult`]: its
@@ -38,9 +39,9 @@ pub use output::{
 };
 pub use robust::{Actuators, Robustness, Sensors, normal6, plant_start, quantise};
 pub use runner::{
-    ControlTiming, DEFAULT_OUTPUT_INTERVAL_S, DEFAULT_S_STOP, Integrator, KeepRecords, PAPER_DT_S,
-    PAPER_DURATION_S, Record, RecordSink, RunOptions, RunResult, RunSettings, Simulation, Stage,
-    State, StopReason,
+    ControlTiming, DEFAULT_OUTPUT_INTERVAL_S, DEFAULT_S_STOP, Integrator, KeepRecords, MIN_STEP_S,
+    PAPER_DT_S, PAPER_DURATION_S, Record, RecordSink, RunOptions, RunResult, RunSettings,
+    Simulation, SimulationBuilder, Stage, State, StopReason,
 };
 pub use scenario::{
     ActuatorsConfig, BARRIER_NULL_DAMPING_PER_S, ControllerConfig, ControllerKind, CorridorConfig,

@@ -319,6 +319,10 @@ impl Outcome {
         }
     }
 
+    /// Every outcome, in the order of [`Outcome::as_str`]'s words (the Python stubs'
+    /// `status` literals are checked against it).
+    pub const ALL: [Outcome; 3] = [Outcome::Completed, Outcome::Failed, Outcome::Interrupted];
+
     /// `"completed"`, `"failed"` or `"interrupted"`, as written to the files.
     pub fn as_str(self) -> &'static str {
         match self {

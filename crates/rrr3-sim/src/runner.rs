@@ -101,6 +101,74 @@ impl RunSettings {
     }
 }
 
+impl RunSettings {
+    /// Checks that the settings give a run that ends: every step, tolerance, interval and
+    /// rate finite and positive (steps and intervals at least [`MIN_STEP_S`]), the duration
+    /// finite and not negative, the stop threshold finite and not negative.
+    /// [`SimulationBuilder::build`] calls it, so that a library caller who skips the scenario
+    /// file cannot build a run that never ends (RK4 at `dt_s = 0` would take `usize::MAX`
+    /// steps, Dormand–Prince at `output_interval_s = 0` would not advance).
+    ///
+    /// # Errors
+    /// [`SimError::InvalidSettings`] naming the first field out of range and its value.
+    pub fn validate(&self) -> Result<(), SimError> {
+        let check = |field: &'static str, value: f64, ok: bool, allowed: &'static str| {
+            if ok {
+                Ok(())
+            } else {
+                Err(SimError::InvalidSettings {
+                    field,
+                    value,
+                    allowed,
+                })
+            }
+        };
+        let step = |field, v: f64| {
+            check(
+                field,
+                v,
+                v.is_finite() && v >= MIN_STEP_S,
+                "a finite number >= 1e-7 s",
+            )
+        };
+        let positive =
+            |field, v: f64| check(field, v, v.is_finite() && v > 0.0, "a finite number > 0");
+        match self.integrator {
+            Integrator::Rk4 { dt_s } => step("integrator.dt_s", dt_s)?,
+            Integrator::DormandPrince {
+                rtol,
+                atol,
+                max_step_s,
+            } => {
+                positive("integrator.rtol", rtol)?;
+                positive("integrator.atol", atol)?;
+                step("integrator.max_step_s", max_step_s)?;
+            }
+        }
+        step("output_interval_s", self.output_interval_s)?;
+        check(
+            "duration_s",
+            self.duration_s,
+            self.duration_s.is_finite() && self.duration_s >= 0.0,
+            "a finite number >= 0 s",
+        )?;
+        if let ControlTiming::Sampled { rate_hz } = self.control {
+            positive("control.rate_hz", rate_hz)?;
+        }
+        check(
+            "s_stop",
+            self.s_stop,
+            self.s_stop.is_finite() && self.s_stop >= 0.0,
+            "a finite number >= 0",
+        )
+    }
+}
+
+/// The smallest integrator step, largest step and output interval a run accepts, seconds
+/// ([`RunSettings::validate`]; the scenario file's bound too, and so its largest control
+/// rate, 1e7 Hz): below it a run of any length would take more steps than it could finish.
+pub const MIN_STEP_S: f64 = 1e-7;
+
 /// The paper's RK4 step, seconds.
 pub const PAPER_DT_S: f64 = 1e-4;
 
@@ -227,6 +295,23 @@ pub enum StopReason {
 }
 
 impl StopReason {
+    /// Every tag of [`StopReason::tag`], in the order of the variants (the Python stubs'
+    /// `stop_reason` literals are checked against it, `tests/output.rs`).
+    pub const TAGS: &'static [&'static str] = &[
+        "completed",
+        "singularity",
+        "fk_not_converged",
+        "type_i_singularity",
+        "branch_jump",
+        "reference_out_of_reach",
+        "task_singular",
+        "non_finite_state",
+        "failed",
+        "step_size_too_small",
+        "no_corridor",
+        "interrupted",
+    ];
+
     /// A short machine-readable tag (`completed`, `singularity`, ...).
     pub fn tag(&self) -> &'static str {
         match self {
@@ -545,35 +630,109 @@ impl<'a> Recorder<'a> {
     }
 }
 
-/// A ready-to-run simulation.
+/// A ready-to-run simulation, made by [`Simulation::builder`] (or [`crate::Scenario::build`]).
+///
+/// Its parts are read-only (the accessors below): the builder checks them together, so none
+/// can be changed alone afterwards.
 pub struct Simulation {
-    /// The controller's dynamic model (and the plant's, unless [`Simulation::plant`] is set:
-    /// the paper's exact-model assumption).
-    pub model: Model,
-    /// A different plant for robustness studies (model mismatch); `None`: the plant is `model`.
-    /// If its geometry differs from `model`'s (link-length errors), the plant has its own FK
-    /// and loop closure: the records show its true configuration, while the controller
-    /// computes from its own FK of the measured θ (`docs/model.md` §9.3).
-    pub plant: Option<Model>,
-    /// Sensors and actuators between the controller and the plant (default: the ideal loop).
-    pub robustness: Robustness,
-    /// The control law.
-    pub controller: Box<dyn Controller>,
-    /// The reference trajectory.
-    pub reference: Reference,
-    /// The working mode.
-    pub mode: WorkingMode,
-    /// The start configuration.
-    pub start: Configuration,
-    /// The start rates θ̇(0).
-    pub theta_dot0: Vector3<f64>,
-    /// Whether the controller holds α (then reachability is checked at that α).
-    pub fixed_alpha: Option<f64>,
-    /// Settings.
-    pub settings: RunSettings,
+    model: Model,
+    plant: Option<Model>,
+    robustness: Robustness,
+    controller: Box<dyn Controller>,
+    reference: Reference,
+    mode: WorkingMode,
+    start: Configuration,
+    theta_dot0: Vector3<f64>,
+    fixed_alpha: Option<f64>,
+    settings: RunSettings,
+    blocked: Option<StopReason>,
+}
+
+/// The parts of a [`Simulation`] before it is built ([`Simulation::builder`]): the five
+/// without a default are the builder's arguments, the rest have the defaults named on their
+/// setters.
+#[must_use = "a builder does nothing until `build` is called"]
+pub struct SimulationBuilder {
+    model: Model,
+    controller: Box<dyn Controller>,
+    reference: Reference,
+    mode: WorkingMode,
+    start_pose: Pose,
+    theta_dot0: Vector3<f64>,
+    fixed_alpha: Option<f64>,
+    settings: RunSettings,
+    plant: Option<Model>,
+    robustness: Robustness,
+    blocked: Option<StopReason>,
+}
+
+impl SimulationBuilder {
+    /// The start rates θ̇(0), rad/s (default: at rest).
+    pub fn theta_dot0(mut self, theta_dot0: Vector3<f64>) -> Self {
+        self.theta_dot0 = theta_dot0;
+        self
+    }
+
+    /// The orientation the controller holds, radians (then reachability is checked at that
+    /// α); default: none (the controller moves α).
+    pub fn fixed_alpha(mut self, alpha_rad: f64) -> Self {
+        self.fixed_alpha = Some(alpha_rad);
+        self
+    }
+
+    /// The run's settings (default: [`RunSettings::paper`]), checked by
+    /// [`SimulationBuilder::build`].
+    pub fn settings(mut self, settings: RunSettings) -> Self {
+        self.settings = settings;
+        self
+    }
+
+    /// A different plant for robustness studies (model mismatch); default: the plant is the
+    /// controller's model. If its geometry differs (link-length errors), the plant has its
+    /// own FK and loop closure: the records show its true configuration, while the
+    /// controller computes from its own FK of the measured θ (`docs/model.md` §9.3).
+    pub fn plant(mut self, plant: Model) -> Self {
+        self.plant = Some(plant);
+        self
+    }
+
+    /// Sensors and actuators between the controller and the plant (default: the ideal
+    /// loop).
+    pub fn robustness(mut self, robustness: Robustness) -> Self {
+        self.robustness = robustness;
+        self
+    }
+
     /// A stop known before the run starts (the `planned` controller without a corridor):
-    /// the run records t = 0 and stops with it.
-    pub blocked: Option<StopReason>,
+    /// the run records t = 0 and stops with it. Default: none.
+    pub fn blocked(mut self, stop: StopReason) -> Self {
+        self.blocked = Some(stop);
+        self
+    }
+
+    /// The simulation, its start configuration the IK of the start pose in the working mode.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidSettings`] for settings that would not give a finite run
+    /// ([`RunSettings::validate`]); [`SimError::Geometry`] with
+    /// [`GeometryError::Unreachable`] if the start pose is out of reach.
+    pub fn build(self) -> Result<Simulation, SimError> {
+        self.settings.validate()?;
+        let start = inverse_kinematics(self.model.manipulator(), &self.start_pose, self.mode)?;
+        Ok(Simulation {
+            model: self.model,
+            plant: self.plant,
+            robustness: self.robustness,
+            controller: self.controller,
+            reference: self.reference,
+            mode: self.mode,
+            start,
+            theta_dot0: self.theta_dot0,
+            fixed_alpha: self.fixed_alpha,
+            settings: self.settings,
+            blocked: self.blocked,
+        })
+    }
 }
 
 /// The closed loop evaluated at one instant: the plant's branch-following FK, velocity set
@@ -785,35 +944,95 @@ fn stop_from_geometry(
 }
 
 impl Simulation {
-    /// Builds a simulation that starts with active rates `theta_dot0` at the IK of
-    /// `start_pose` in `mode`.
-    ///
-    /// # Errors
-    /// [`GeometryError::Unreachable`] if the start pose is out of reach.
-    pub fn new(
+    /// A simulation of `model` under `controller` tracking `reference` in working mode
+    /// `mode`, from `start_pose`; the other parts have defaults ([`SimulationBuilder`]).
+    pub fn builder(
         model: Model,
         controller: Box<dyn Controller>,
         reference: Reference,
         mode: WorkingMode,
         start_pose: Pose,
-        theta_dot0: Vector3<f64>,
-        fixed_alpha: Option<f64>,
-        settings: RunSettings,
-    ) -> Result<Self, GeometryError> {
-        let start = inverse_kinematics(model.manipulator(), &start_pose, mode)?;
-        Ok(Self {
+    ) -> SimulationBuilder {
+        SimulationBuilder {
             model,
-            plant: None,
             controller,
             reference,
             mode,
-            start,
-            theta_dot0,
-            fixed_alpha,
-            settings,
-            blocked: None,
+            start_pose,
+            theta_dot0: Vector3::zeros(),
+            fixed_alpha: None,
+            settings: RunSettings::paper(),
+            plant: None,
             robustness: Robustness::default(),
-        })
+            blocked: None,
+        }
+    }
+
+    /// The controller's dynamic model (and the plant's, unless [`Simulation::plant`] is set:
+    /// the paper's exact-model assumption).
+    #[inline]
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The plant, when it differs from the controller's model ([`SimulationBuilder::plant`]).
+    #[inline]
+    pub fn plant(&self) -> Option<&Model> {
+        self.plant.as_ref()
+    }
+
+    /// Sensors and actuators between the controller and the plant.
+    #[inline]
+    pub fn robustness(&self) -> &Robustness {
+        &self.robustness
+    }
+
+    /// The control law.
+    #[inline]
+    pub fn controller(&self) -> &dyn Controller {
+        self.controller.as_ref()
+    }
+
+    /// The reference trajectory.
+    #[inline]
+    pub fn reference(&self) -> &Reference {
+        &self.reference
+    }
+
+    /// The working mode.
+    #[inline]
+    pub fn mode(&self) -> WorkingMode {
+        self.mode
+    }
+
+    /// The start configuration (the IK of the start pose).
+    #[inline]
+    pub fn start(&self) -> &Configuration {
+        &self.start
+    }
+
+    /// The start rates θ̇(0), rad/s.
+    #[inline]
+    pub fn theta_dot0(&self) -> &Vector3<f64> {
+        &self.theta_dot0
+    }
+
+    /// The orientation the controller holds, if it holds one, radians.
+    #[inline]
+    pub fn fixed_alpha(&self) -> Option<f64> {
+        self.fixed_alpha
+    }
+
+    /// The run's settings.
+    #[inline]
+    pub fn settings(&self) -> &RunSettings {
+        &self.settings
+    }
+
+    /// The stop known before the run starts, if any ([`SimulationBuilder::blocked`]).
+    #[inline]
+    pub fn blocked(&self) -> Option<&StopReason> {
+        self.blocked.as_ref()
     }
 
     /// Checks, at 400 instants, that the reference can be reached in the working mode:
@@ -1844,5 +2063,83 @@ impl WallClock {
         #[cfg(not(feature = "wall-clock"))]
         let t = f64::NAN;
         t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// [`StopReason::TAGS`] is every variant's tag, in order. The match has no wildcard, so a
+    /// new reason does not compile until it is listed here (and in `TAGS`).
+    #[test]
+    fn tags_lists_every_reason() {
+        let pose = Pose {
+            x_m: 0.0,
+            y_m: 0.0,
+            alpha_rad: 0.0,
+        };
+        let mode = WorkingMode::PAPER;
+        let reasons = [
+            StopReason::Completed,
+            StopReason::Singularity {
+                t_s: 0.0,
+                s: 0.0,
+                pose,
+            },
+            StopReason::FkNotConverged {
+                t_s: 0.0,
+                iterations: 0,
+                residual_m: 0.0,
+            },
+            StopReason::TypeISingularity {
+                t_s: 0.0,
+                legs: Vec::new(),
+                modes_before: mode,
+                modes_after: mode,
+                pose,
+            },
+            StopReason::BranchJump {
+                t_s: 0.0,
+                mode,
+                correction_rad: 0.0,
+            },
+            StopReason::ReferenceOutOfReach {
+                t_s: 0.0,
+                point_m: [0.0; 2],
+            },
+            StopReason::TaskSingular { t_s: 0.0, det: 0.0 },
+            StopReason::NonFiniteState { t_s: 0.0 },
+            StopReason::Failed {
+                t_s: 0.0,
+                error: ControlError::Dynamics(DynamicsError::NonFiniteInput { what: "theta" }),
+            },
+            StopReason::StepSizeTooSmall { t_s: 0.0, h_s: 0.0 },
+            StopReason::NoCorridor {
+                s_m: 0.0,
+                t_s: 0.0,
+                point_m: [0.0; 2],
+                alpha_rad: 0.0,
+            },
+            StopReason::Interrupted { t_s: 0.0 },
+        ];
+        for r in &reasons {
+            match r {
+                StopReason::Completed
+                | StopReason::Singularity { .. }
+                | StopReason::FkNotConverged { .. }
+                | StopReason::TypeISingularity { .. }
+                | StopReason::BranchJump { .. }
+                | StopReason::ReferenceOutOfReach { .. }
+                | StopReason::TaskSingular { .. }
+                | StopReason::NonFiniteState { .. }
+                | StopReason::Failed { .. }
+                | StopReason::StepSizeTooSmall { .. }
+                | StopReason::NoCorridor { .. }
+                | StopReason::Interrupted { .. } => {}
+            }
+        }
+        let tags: Vec<&str> = reasons.iter().map(StopReason::tag).collect();
+        assert_eq!(tags, StopReason::TAGS);
     }
 }

@@ -16,8 +16,8 @@ use rrr3_geometry::{Body, Manipulator, ManipulatorSpec, Pose, PotentialScale, Wo
 use serde::{Deserialize, Serialize};
 
 use crate::{
-    Actuators, ControlTiming, Integrator, Robustness, RunSettings, Sensors, SimError, Simulation,
-    plant_start,
+    Actuators, ControlTiming, Integrator, MIN_STEP_S, Robustness, RunSettings, Sensors, SimError,
+    Simulation, plant_start,
 };
 
 /// A complete scenario.
@@ -830,10 +830,6 @@ impl Default for PlantConfig {
         }
     }
 }
-
-/// Smallest integrator step, largest step and output interval, seconds (and so the largest
-/// control rate, 1e7 Hz).
-const MIN_STEP_S: f64 = 1e-7;
 
 fn range_err(key: &str, value: impl std::fmt::Display, allowed: &'static str) -> SimError {
     SimError::OutOfRange {
@@ -1767,28 +1763,31 @@ impl Scenario {
             }
         }
         let model = Model::new(manip.clone());
-        let mut sim = Simulation::new(
-            model,
-            self.controller_with(plan),
-            reference,
-            mode,
-            pose,
-            Vector3::from(self.start.theta_dot_rad_s),
-            fixed_alpha,
-            self.settings(),
-        )?;
-        sim.blocked = blocked;
-        sim.robustness = self.robustness();
+        let mut builder =
+            Simulation::builder(model, self.controller_with(plan), reference, mode, pose)
+                .theta_dot0(Vector3::from(self.start.theta_dot_rad_s))
+                .settings(self.settings())
+                .robustness(self.robustness());
+        if let Some(a) = fixed_alpha {
+            builder = builder.fixed_alpha(a);
+        }
+        if let Some(stop) = blocked {
+            builder = builder.blocked(stop);
+        }
+        // The start configuration, as the builder finds it: an unreachable start pose is
+        // reported before the plant's errors.
+        let start = rrr3_geometry::inverse_kinematics(&manip, &pose, mode)?;
         if let Some(plant) = self.plant_manipulator()? {
-            if plant_start(&plant, &sim.start, mode).is_none() {
+            if plant_start(&plant, &start, mode).is_none() {
                 return Err(range_err(
                     "plant.active_length_error_m",
                     "(these length errors)",
                     "a plant that can be assembled in the working mode at the start angles",
                 ));
             }
-            sim.plant = Some(Model::new(plant));
+            builder = builder.plant(Model::new(plant));
         }
+        let sim = builder.build()?;
         Ok(sim)
     }
 }

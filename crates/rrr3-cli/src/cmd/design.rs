@@ -967,7 +967,7 @@ fn write_figures(
             None,
             Formats::PNG,
         )?;
-        let start = sc.build(&task.base_dir)?.start;
+        let start = *sc.build(&task.base_dir)?.start();
         built.push((label.clone(), parts.manipulator, start));
     }
     let paths = p

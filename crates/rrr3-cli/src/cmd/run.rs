@@ -135,7 +135,7 @@ pub(crate) fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
     eprintln!(
         "rrr3: running scenario {:?} ({}, k = {} N·m, mode {}, {} s) into {}",
         sc.name,
-        sim.controller.name(),
+        sim.controller().name(),
         sc.controller.k_nm,
         sc.manipulator.working_mode,
         sc.run.duration_s,
@@ -212,7 +212,7 @@ pub(crate) fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
         };
         // The analysis layer computes the maps the figures draw.
         let spec = opts.map_spec(&ctx, &data, baseline.as_ref())?;
-        let maps = rrr3_analysis::run_maps(ctx.manipulator, ctx.mode, &sim.reference, &spec)?;
+        let maps = rrr3_analysis::run_maps(ctx.manipulator, ctx.mode, sim.reference(), &spec)?;
         let figs = write_run_figures(&a.out, &ctx, &data, baseline.as_ref(), &maps, &opts)?;
         eprintln!(
             "rrr3: wrote {} figures (SVG and PNG) into {} in {:.2} s",
@@ -322,7 +322,7 @@ pub(crate) fn sim_context<'a>(
     sim: &'a Simulation,
     label: &'a str,
 ) -> RunContext<'a> {
-    run_context(sc, label, sim.model.manipulator(), sim.mode)
+    run_context(sc, label, sim.model().manipulator(), sim.mode())
 }
 
 pub(crate) fn print_summary(s: &Summary) {
