@@ -641,17 +641,17 @@ fn rk4_run(
         record_every: Some(1),
         ..RunSettings::paper()
     };
-    let sim = Simulation::new(
+    let sim = Simulation::builder(
         model.clone(),
         Box::new(OpenLoop(tau)),
         Reference::paper_circle(),
         WorkingMode::of(q0),
         closure::pose_of(m, q0),
-        *theta_dot0,
-        None,
-        settings,
     )
-    .expect("the start is reachable");
+    .theta_dot0(*theta_dot0)
+    .settings(settings)
+    .build()
+    .expect("valid settings, the start is reachable");
     let result = sim.run();
     assert_eq!(
         result.stop,
@@ -976,4 +976,77 @@ fn non_finite_inputs_are_reported_as_such_not_as_singularities() {
             "evaluate θ: {r:?}"
         );
     }
+}
+
+/// The three forms of the hot path refuse the same configurations (issue 20, defect 3:
+/// `evaluate` used the velocity layer's default threshold and ignored `opts.s_threshold`).
+/// A step from the paper's start along a seeded direction changes |S|; with the threshold
+/// between |S| before and after (their geometric mean), FK accepts the start (it checks the
+/// start only) and every form refuses the solution with the same `Singular` error; with the
+/// threshold below both, every form accepts it and they give the same θ.
+#[test]
+fn the_three_evaluations_agree_on_the_s_threshold() {
+    let model = Model::paper();
+    let m = model.manipulator();
+    let (_, q) = rrr3::reference::paper_start();
+    let td = Vector3::new(0.1, -0.2, 0.05);
+    let scale = PotentialScale::default();
+    let theta1 = q.theta + rrr3::reference::seeded_dtheta(7, 2e-2);
+    let default = BranchOptions::default();
+    let q1 = model
+        .evaluate(&q, &theta1, &td, scale, &default)
+        .expect("a regular step")
+        .config;
+    let s_of = |c: &Configuration| singularity_s(&Trig::new(c)).abs();
+    // From the larger |S| to the smaller one.
+    let (hi, lo) = if s_of(&q) > s_of(&q1) {
+        (q, q1)
+    } else {
+        (q1, q)
+    };
+    let (s_hi, s_lo) = (s_of(&hi), s_of(&lo));
+    // Far above rounding (|S| ≈ 1.2 here), so the threshold lies strictly between.
+    assert!(s_hi - s_lo > 1e-6 * s_hi, "|S| {s_hi} → {s_lo}");
+    let kin_hi = Kinematics::new(m, &hi).expect("regular");
+    let three = |opts: &BranchOptions| {
+        let a = model.evaluate(&hi, &lo.theta, &td, scale, opts);
+        let b = model.evaluate_from(&kin_hi, &lo.theta, &td, scale, opts);
+        let mut out = model
+            .evaluate(&hi, &hi.theta, &td, scale, &default)
+            .expect("regular");
+        let c = model
+            .evaluate_from_into(&kin_hi, &lo.theta, &td, scale, opts, &mut out)
+            .map(|()| out);
+        [a, b, c]
+    };
+    let between = BranchOptions {
+        s_threshold: (s_hi * s_lo).sqrt(),
+        ..default
+    };
+    for (form, r) in ["evaluate", "evaluate_from", "evaluate_from_into"]
+        .iter()
+        .zip(three(&between))
+    {
+        match r {
+            Err(DynamicsError::Velocity(VelocityError::Singular { s_value, threshold })) => {
+                assert_eq!(threshold, between.s_threshold, "{form}");
+                assert!(
+                    (s_value.abs() - s_lo).abs() <= 1e-9 * s_lo,
+                    "{form}: S = {s_value}"
+                );
+            }
+            other => panic!(
+                "{form}: {other:?}, expected Singular below {}",
+                between.s_threshold
+            ),
+        }
+    }
+    let below = BranchOptions {
+        s_threshold: 0.5 * s_lo,
+        ..default
+    };
+    let [a, b, c] = three(&below).map(|r| r.expect("accepted below both"));
+    assert_eq!(a.config.theta, lo.theta);
+    assert_eq!(b.config.theta, lo.theta);
+    assert_eq!(c.config.theta, lo.theta);
 }

@@ -574,9 +574,8 @@ impl Model {
         opts: &BranchOptions,
     ) -> Result<StepEval, DynamicsError> {
         check_state(theta, theta_dot)?;
-        let (config, trig, fk) = follow_branch_trig(&self.manip, prev, theta, opts)?;
-        let kin = Kinematics::with_trig(&self.manip, &config, trig, rrr3_velocity::S_THRESHOLD)?;
-        Ok(self.finish(config, fk, kin, theta_dot, scale))
+        let solution = follow_branch_trig(&self.manip, prev, theta, opts)?;
+        self.finish(solution, theta_dot, scale, opts)
     }
 
     /// As [`Model::evaluate`], predicting FK from an already evaluated configuration `prev`
@@ -593,9 +592,8 @@ impl Model {
         scale: PotentialScale,
         opts: &BranchOptions,
     ) -> Result<StepEval, DynamicsError> {
-        let (config, trig, fk) = self.follow_from(prev, theta, theta_dot, opts)?;
-        let kin = Kinematics::with_trig(&self.manip, &config, trig, opts.s_threshold)?;
-        Ok(self.finish(config, fk, kin, theta_dot, scale))
+        let solution = self.follow_from(prev, theta, theta_dot, opts)?;
+        self.finish(solution, theta_dot, scale, opts)
     }
 
     /// As [`Model::evaluate_from`], writing the evaluation into `out` where it lives (the
@@ -673,16 +671,18 @@ impl Model {
         (rates, j1, j1_dot_theta_dot, dp_dtheta, reduced)
     }
 
-    /// The velocity set and the reduced model at a solved configuration.
+    /// The by-value forms' common end: the kinematics factored at FK's solution, refused
+    /// below `opts.s_threshold` exactly as [`Model::evaluate_from_into`] refuses it, then the
+    /// velocity set and the reduced model.
     #[inline(always)]
     fn finish(
         &self,
-        config: Configuration,
-        fk: FkInfo,
-        kin: Kinematics,
+        (config, trig, fk): (Configuration, Trig, FkInfo),
         theta_dot: &Vector3<f64>,
         scale: PotentialScale,
-    ) -> StepEval {
+        opts: &BranchOptions,
+    ) -> Result<StepEval, DynamicsError> {
+        let kin = Kinematics::with_trig(&self.manip, &config, trig, opts.s_threshold)?;
         // Built field by field so the ~0.5 kB Kinematics is moved once, not three times.
         let (rates, j1, j1_dot_theta_dot, dp_dtheta, reduced) =
             self.velocity_parts(&kin, theta_dot, scale);
@@ -693,11 +693,11 @@ impl Model {
             j1_dot_theta_dot,
             dp_dtheta,
         };
-        StepEval {
+        Ok(StepEval {
             config,
             fk,
             vel,
             reduced,
-        }
+        })
     }
 }
