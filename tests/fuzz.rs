@@ -178,32 +178,152 @@ fn number_spans(text: &str) -> Vec<(usize, usize)> {
     spans
 }
 
-/// Applies `m`; returns the new text and the key touched (if any).
-fn apply(text: &str, m: &Mutation) -> (String, Option<String>) {
+/// What a mutation broke, as dotted key paths of the file it was applied to.
+#[derive(Debug, Clone, Default, PartialEq)]
+struct Broken {
+    /// Keys (`controller.kp`) and tables (`controller`) changed or removed.
+    keys: Vec<String>,
+    /// Tables whose other keys may now read differently: a dropped key takes its default,
+    /// and a table's `kind` decides which of its keys are allowed, so the error may name a
+    /// sibling (`integrator.rtol` once `integrator.kind` is gone).
+    tables: Vec<String>,
+}
+
+impl Broken {
+    fn key(path: String) -> Self {
+        Broken {
+            keys: vec![path],
+            tables: Vec::new(),
+        }
+    }
+
+    fn extend(&mut self, other: Broken) {
+        self.keys.extend(other.keys);
+        self.tables.extend(other.tables);
+    }
+
+    /// Whether a parse error at dotted `key` (indices such as `[1]` ignored; `.` or empty:
+    /// the document root) with message `msg` names something this broke: the key itself, a
+    /// key below it (`controller.kp.a` for a value made a table), the table above it (a
+    /// missing field is reported at its table), a key of a table whose reading changed, or,
+    /// in the message's own words before serde's list of the `expected` keys, the dotted
+    /// path or the key's name in backticks (`duplicate key `kp``, `unknown field `kp``).
+    fn named_by(&self, key: &str, msg: &str) -> bool {
+        let mut e = String::new();
+        let mut depth = 0;
+        for c in key.chars() {
+            match c {
+                '[' => depth += 1,
+                ']' => depth -= 1,
+                _ if depth == 0 => e.push(c),
+                _ => {}
+            }
+        }
+        let e = e.trim_matches('.');
+        let below = |e: &str, k: &str| e.strip_prefix(k).is_some_and(|r| r.starts_with('.'));
+        let own = msg.split("expected").next().unwrap_or(msg);
+        self.keys.iter().any(|k| {
+            e == k
+                || below(e, k)
+                || (!e.is_empty() && below(k, e))
+                || own.contains(k.as_str())
+                || own.contains(&format!("`{}`", k.rsplit('.').next().unwrap_or(k)))
+        }) || self.tables.iter().any(|t| e == t || below(e, t))
+    }
+}
+
+/// The table of line `i` (the last header at or above it; empty: the document root).
+fn table_at(lines: &[&str], i: usize) -> String {
+    lines[..=i]
+        .iter()
+        .rev()
+        .find_map(|l| {
+            let l = l.trim();
+            l.strip_prefix('[')
+                .filter(|_| !l.starts_with("[["))
+                .and_then(|h| h.split(']').next())
+                .map(str::to_string)
+        })
+        .unwrap_or_default()
+}
+
+/// `key` in `table`, dotted.
+fn dotted(table: &str, key: &str) -> String {
+    if table.is_empty() {
+        key.to_string()
+    } else {
+        format!("{table}.{key}")
+    }
+}
+
+/// Whether line `l` is a table header.
+fn is_header(l: &str) -> bool {
+    l.trim_start().starts_with('[')
+}
+
+/// The dotted paths line `k` stands for: its key in its table, or, for a header, the table
+/// and every key under it (`under` gives the table they are read in).
+fn paths_of(lines: &[&str], k: usize, under: &str) -> Vec<String> {
+    let Some(key) = key_of(lines[k]) else {
+        return Vec::new();
+    };
+    if !is_header(lines[k]) {
+        return vec![dotted(&table_at(lines, k), key)];
+    }
+    let mut out = vec![key.to_string()];
+    for l in lines[k + 1..].iter().take_while(|l| !is_header(l)) {
+        if let Some(kk) = key_of(l) {
+            out.push(dotted(key, kk));
+            out.push(dotted(under, kk));
+        }
+    }
+    out
+}
+
+/// Applies `m`; returns the new text and what it broke.
+fn apply(text: &str, m: &Mutation) -> (String, Broken) {
     let lines: Vec<&str> = text.lines().collect();
     let keyed: Vec<usize> = (0..lines.len())
         .filter(|&i| key_of(lines[i]).is_some())
         .collect();
     if keyed.is_empty() {
-        return (text.to_string(), None);
+        return (text.to_string(), Broken::default());
     }
     let pick = |i: usize| keyed[i % keyed.len()];
     let join = |ls: Vec<String>| ls.iter().map(|l| format!("{l}\n")).collect::<String>();
     match *m {
         Mutation::Drop(i) => {
             let k = pick(i);
-            let key = key_of(lines[k]).map(str::to_string);
+            // A dropped header's keys are read in the table above it.
+            let above = if k == 0 {
+                String::new()
+            } else {
+                table_at(&lines, k - 1)
+            };
+            let broken = Broken {
+                keys: paths_of(&lines, k, &above),
+                tables: if is_header(lines[k]) {
+                    Vec::new()
+                } else {
+                    vec![table_at(&lines, k)]
+                },
+            };
             let out = lines
                 .iter()
                 .enumerate()
                 .filter(|&(j, _)| j != k)
                 .map(|(_, l)| l.to_string())
                 .collect();
-            (join(out), key)
+            (join(out), broken)
         }
         Mutation::Double(i) => {
             let k = pick(i);
-            let key = key_of(lines[k]).map(str::to_string);
+            let key = key_of(lines[k]).unwrap_or_default();
+            let path = if is_header(lines[k]) {
+                key.to_string()
+            } else {
+                dotted(&table_at(&lines, k), key)
+            };
             let mut out = Vec::new();
             for (j, l) in lines.iter().enumerate() {
                 out.push(l.to_string());
@@ -211,19 +331,24 @@ fn apply(text: &str, m: &Mutation) -> (String, Option<String>) {
                     out.push(l.to_string());
                 }
             }
-            (join(out), key)
+            (join(out), Broken::key(path))
         }
         Mutation::Value(i, v) => {
             let key_lines: Vec<usize> = keyed
                 .iter()
                 .copied()
-                .filter(|&j| !lines[j].trim_start().starts_with('['))
+                .filter(|&j| !is_header(lines[j]))
                 .collect();
             if key_lines.is_empty() {
-                return (text.to_string(), None);
+                return (text.to_string(), Broken::default());
             }
             let k = key_lines[i % key_lines.len()];
             let key = key_of(lines[k]).unwrap_or_default().to_string();
+            let table = table_at(&lines, k);
+            let mut broken = Broken::key(dotted(&table, &key));
+            if key == "kind" {
+                broken.tables.push(table);
+            }
             let out = lines
                 .iter()
                 .enumerate()
@@ -235,36 +360,22 @@ fn apply(text: &str, m: &Mutation) -> (String, Option<String>) {
                     }
                 })
                 .collect();
-            (join(out), Some(key))
+            (join(out), broken)
         }
         Mutation::Number(i, v) => {
             let spans = number_spans(text);
             if spans.is_empty() {
-                return (text.to_string(), None);
+                return (text.to_string(), Broken::default());
             }
             let (a, b) = spans[i % spans.len()];
-            let line_start = text[..a].rfind('\n').map_or(0, |p| p + 1);
-            let line_end = text[a..].find('\n').map_or(text.len(), |p| a + p);
-            let key = key_of(&text[line_start..line_end]).map(str::to_string);
-            (format!("{}{v}{}", &text[..a], &text[b..]), key)
+            let line = text[..a].matches('\n').count();
+            let broken = Broken {
+                keys: paths_of(&lines, line, ""),
+                tables: Vec::new(),
+            };
+            (format!("{}{v}{}", &text[..a], &text[b..]), broken)
         }
     }
-}
-
-/// Every key and table name the scenario knows (from serialising the preset and the base
-/// files): an error must name one of them.
-fn known_keys() -> Vec<String> {
-    let mut keys: Vec<String> = Vec::new();
-    for text in bases() {
-        for l in text.lines() {
-            if let Some(k) = key_of(l) {
-                keys.push(k.to_string());
-            }
-        }
-    }
-    keys.sort();
-    keys.dedup();
-    keys
 }
 
 /// No NaN, no infinity, no `null` (what serde_json writes for a non-finite number) outside
@@ -307,20 +418,14 @@ fn assert_finite_csv(text: &str) -> Result<(), TestCaseError> {
     Ok(())
 }
 
-fn check_file(text: &str, touched: &[String], known: &[String]) -> Result<(), TestCaseError> {
+fn check_file(text: &str, broken: &Broken) -> Result<(), TestCaseError> {
     let mut sc = match Scenario::from_toml(text) {
         Ok(sc) => sc,
         Err(e) => {
             let msg = e.to_string();
             let named = match &e {
                 SimError::Parse { key, .. } | SimError::OutOfRange { key, .. } => {
-                    let last = key.rsplit('.').next().unwrap_or("");
-                    let last = last.split('[').next().unwrap_or("");
-                    known.iter().any(|k| k == last)
-                        || known
-                            .iter()
-                            .chain(touched)
-                            .any(|k| msg.contains(k.as_str()))
+                    broken.named_by(key, &msg)
                 }
                 other => {
                     return Err(TestCaseError::fail(format!(
@@ -330,9 +435,9 @@ fn check_file(text: &str, touched: &[String], known: &[String]) -> Result<(), Te
             };
             prop_assert!(
                 named,
-                "the error names no key: {} (touched {:?})",
+                "the error names no key the mutations broke: {} (broke {:?})",
                 msg,
-                touched
+                broken
             );
             return Ok(());
         }
@@ -384,15 +489,14 @@ proptest! {
         base in 0usize..5,
         muts in proptest::collection::vec(mutation(), MUTATIONS_PER_FILE),
     ) {
-        let known = known_keys();
         let mut text = bases()[base].clone();
-        let mut touched = Vec::new();
+        let mut broken = Broken::default();
         for m in &muts {
-            let (t, k) = apply(&text, m);
+            let (t, b) = apply(&text, m);
             text = t;
-            touched.extend(k);
+            broken.extend(b);
         }
-        check_file(&text, &touched, &known)?;
+        check_file(&text, &broken)?;
     }
 }
 
@@ -408,24 +512,65 @@ fn the_base_files_parse_and_run() {
 
 #[test]
 fn mutations_do_what_they_say() {
-    let text = "[a]\nx = 1.0 # one\ny = [2, -3]\n";
-    assert_eq!(apply(text, &Mutation::Drop(1)).0, "[a]\ny = [2, -3]\n");
+    let text = "[a]\nx = 1.0 # one\ny = [2, -3]\n[b]\nz = 1\n";
+    let (t, b) = apply(text, &Mutation::Drop(1));
+    assert_eq!(t, "[a]\ny = [2, -3]\n[b]\nz = 1\n");
     assert_eq!(
-        apply(text, &Mutation::Double(0)).0,
-        "[a]\n[a]\nx = 1.0 # one\ny = [2, -3]\n"
+        b,
+        Broken {
+            keys: vec!["a.x".into()],
+            tables: vec!["a".into()]
+        }
+    );
+    // A dropped header: its keys are read in the table above.
+    let (t, b) = apply(text, &Mutation::Drop(3));
+    assert_eq!(t, "[a]\nx = 1.0 # one\ny = [2, -3]\nz = 1\n");
+    assert_eq!(b.keys, ["b", "b.z", "a.z"]);
+    assert_eq!(
+        apply(text, &Mutation::Double(0)),
+        (
+            "[a]\n[a]\nx = 1.0 # one\ny = [2, -3]\n[b]\nz = 1\n".to_string(),
+            Broken::key("a".into())
+        )
     );
     assert_eq!(
         apply(text, &Mutation::Value(1, "nan")),
         (
-            "[a]\nx = 1.0 # one\ny = nan\n".to_string(),
-            Some("y".into())
+            "[a]\nx = 1.0 # one\ny = nan\n[b]\nz = 1\n".to_string(),
+            Broken::key("a.y".into())
         )
     );
     assert_eq!(
         apply(text, &Mutation::Number(2, "+inf")),
         (
-            "[a]\nx = 1.0 # one\ny = [2, +inf]\n".to_string(),
-            Some("y".into())
+            "[a]\nx = 1.0 # one\ny = [2, +inf]\n[b]\nz = 1\n".to_string(),
+            Broken::key("a.y".into())
         )
     );
+}
+
+/// The check names *the* broken key: an error about another key, or one that lists the
+/// broken key only among serde's expected ones, does not count.
+#[test]
+fn an_error_names_the_broken_key_not_any_key() {
+    let kp = Broken::key("controller.kp".into());
+    assert!(kp.named_by(
+        "controller.kp",
+        "scenario: at `controller.kp`: invalid type"
+    ));
+    assert!(kp.named_by("controller.kp.a", "unknown field `a`"));
+    assert!(kp.named_by("controller", "duplicate key `kp`"));
+    assert!(!kp.named_by(
+        "controller.kv",
+        "scenario: at `controller.kv`: invalid type"
+    ));
+    assert!(!kp.named_by("path.kp", "scenario: at `path.kp`: invalid type"));
+    assert!(!kp.named_by(".", "unknown field `x`, expected one of `kp`, `kv`"));
+    assert!(!kp.named_by(".", "at line 3"));
+    let dropped = Broken {
+        keys: vec!["integrator.kind".into()],
+        tables: vec!["integrator".into()],
+    };
+    assert!(dropped.named_by("integrator.rtol", "unknown field"));
+    assert!(!dropped.named_by("run.duration_s", "out of range"));
 }

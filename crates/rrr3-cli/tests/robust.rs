@@ -210,20 +210,17 @@ fn sigterm_ends_a_run_with_its_files_complete() {
     interrupted_run("-TERM", 143);
 }
 
+/// Arranged so that one run has finished when the interrupt comes and one cannot have: a
+/// 2 ms run (20 RK4 steps, milliseconds of wall time) and an hour-long one, on their own
+/// threads. The finished one must be in the file, the other not.
 #[test]
 fn an_interrupted_sweep_keeps_only_finished_rows() {
     let dir = TempDir::new("sweep");
     let scenario = dir.path().join("long.toml");
-    // k = 0 meets the singularity at t ≈ 0.95 s and ends on its own; k = 115 would run for an
-    // hour.
-    std::fs::write(
-        &scenario,
-        "[controller]\nkind = \"barrier\"\n[run]\nduration_s = 3600.0\n",
-    )
-    .unwrap();
+    std::fs::write(&scenario, "[controller]\nkind = \"barrier\"\n").unwrap();
     let json = dir.path().join("sweep.json");
     let mut child = rrr3()
-        .args(["sweep", "--param", "k", "--values", "0,115", "--config"])
+        .args(["sweep", "--set", "run.duration_s=0.002,3600", "--config"])
         .arg(&scenario)
         .arg("--json")
         .arg(&json)
@@ -232,7 +229,7 @@ fn an_interrupted_sweep_keeps_only_finished_rows() {
         .stderr(Stdio::null())
         .spawn()
         .expect("spawn rrr3");
-    // Give the short run time to finish; the outcome is checked either way.
+    // A thousand times the short run's wall time, even on a loaded machine.
     std::thread::sleep(Duration::from_secs(3));
     kill(&child, "-INT");
     let st = wait(&mut child);
@@ -241,10 +238,16 @@ fn an_interrupted_sweep_keeps_only_finished_rows() {
     assert_eq!(v["interrupted"], true);
     // The grid sweep's JSON: one flat row per finished run (the set key, then the summary).
     let rows = v["rows"].as_array().unwrap();
-    assert!(rows.len() <= 1, "the hour-long run cannot have finished");
-    for p in rows {
-        assert_eq!(p["controller.k_nm"].as_f64(), Some(0.0), "{p}");
-        assert_eq!(p["status"], "failed", "{p}");
-        assert_eq!(p["stop_reason"], "singularity", "{p}");
-    }
+    assert_eq!(
+        rows.len(),
+        1,
+        "the 2 ms run finished and the hour-long one cannot have: {rows:?}"
+    );
+    let p = &rows[0];
+    assert_eq!(p["run.duration_s"].as_f64(), Some(0.002), "{p}");
+    assert_eq!(p["index"], 0, "{p}");
+    assert_eq!(p["status"], "completed", "{p}");
+    // The last step is at 20·dt: 0.002 s to the rounding of one product.
+    let t_end = p["t_end_s"].as_f64().unwrap();
+    assert!((t_end - 0.002).abs() < 1e-15, "{p}");
 }

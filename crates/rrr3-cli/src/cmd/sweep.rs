@@ -694,11 +694,14 @@ fn print_table(file: &SweepFile) -> Result<()> {
 mod tests {
     use super::*;
 
+    /// `SUMMARY_COLUMNS` (the order of `sweep.csv`) is every field of the `Summary` in the
+    /// order it declares them (the order of `summary.json`), then the row's own
+    /// `tau_max_abs_nm`; and a row's JSON holds exactly those keys with the listed lengths.
     #[test]
     fn summary_columns_are_the_summary_fields_in_order() {
         let mut sc = Scenario::paper();
         sc.run.duration_s = 0.002;
-        let row = rrr3_sim::run_grid(
+        let grid_row = rrr3_sim::run_grid(
             &sc,
             Path::new("."),
             &Grid::new(vec![GridAxis::floats("controller.k_nm", &[115.0])]).unwrap(),
@@ -706,16 +709,41 @@ mod tests {
             1,
         )
         .unwrap()
-        .remove(0)
-        .to_json()
-        .unwrap();
+        .remove(0);
+        // serde writes a struct's fields in declaration order: each field's position in the
+        // summary's JSON text gives that order (the JSON object of a row is sorted, so it
+        // cannot).
+        let text = serde_json::to_string(&grid_row.summary).unwrap();
+        let position = |name: &str| {
+            text.find(&format!("\"{name}\":"))
+                .unwrap_or_else(|| panic!("`{name}` is not a field of the summary: {text}"))
+        };
+        let (last, of_summary) = SUMMARY_COLUMNS.split_last().unwrap();
+        assert_eq!(last.0, "tau_max_abs_nm", "the row's own column comes last");
+        for pair in of_summary.windows(2) {
+            assert!(
+                position(pair[0].0) < position(pair[1].0),
+                "`{}` is listed before `{}`, the summary declares them the other way round",
+                pair[0].0,
+                pair[1].0
+            );
+        }
+        let fields = serde_json::to_value(&grid_row.summary).unwrap();
+        assert_eq!(
+            of_summary.len(),
+            fields.as_object().unwrap().len(),
+            "every field listed"
+        );
+        // The row: exactly the listed columns, `index` and the key set (compared as sets: the
+        // order of a JSON object's keys is serde_json's, not ours).
+        let row = grid_row.to_json().unwrap();
         let mut listed: Vec<&str> = SUMMARY_COLUMNS.iter().map(|(n, _)| *n).collect();
         listed.push("index");
         listed.push("controller.k_nm");
         listed.sort_unstable();
-        let mut fields: Vec<&str> = row.keys().map(String::as_str).collect();
-        fields.sort_unstable();
-        assert_eq!(listed, fields);
+        let mut keys: Vec<&str> = row.keys().map(String::as_str).collect();
+        keys.sort_unstable();
+        assert_eq!(listed, keys);
         for (name, n) in SUMMARY_COLUMNS {
             let len = row[*name].as_array().map_or(1, Vec::len);
             assert_eq!(len, *n, "{name}");
