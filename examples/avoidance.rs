@@ -608,6 +608,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 mode: sc.working_mode()?,
                 alpha0_rad: sc.start.alpha_rad,
                 duration_s: sc.run.duration_s,
+                compare_with_paper: false,
             };
             corridor_figure(
                 &fig_dir,
@@ -648,6 +649,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             mode: sc.working_mode()?,
             alpha0_rad: 0.0,
             duration_s: sc.run.duration_s,
+            compare_with_paper: true,
         };
         corridor_figure(&fig_dir, "corridor_paper", &ctx, &reference, &g, &run)?;
     }

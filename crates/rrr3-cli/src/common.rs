@@ -158,7 +158,16 @@ pub(crate) fn run_context<'a>(
         mode,
         alpha0_rad: sc.start.alpha_rad,
         duration_s: sc.run.duration_s,
+        compare_with_paper: is_papers_task(sc),
     }
+}
+
+/// Whether `sc` is the paper's own task: its manipulator (with the working mode), path and
+/// start. The controller, integrator and run may differ, as in the paper's own comparisons.
+/// Only then do the figures set the run's snapshots beside the paper's poses.
+pub(crate) fn is_papers_task(sc: &Scenario) -> bool {
+    let paper = Scenario::paper();
+    sc.manipulator == paper.manipulator && sc.path == paper.path && sc.start == paper.start
 }
 
 /// Each record's distance along the path of `reference`, for a figure's run trace (the
@@ -168,4 +177,38 @@ pub(crate) fn run_distances(
     run: Option<&rrr3_plot::RunData>,
 ) -> Option<Vec<f64>> {
     run.map(|r| rrr3_analysis::path_distances_at(reference, r.records.iter().map(|x| x.t_s)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Figs. 9–10 compare with the paper's poses for the paper's task only (issue 20,
+    /// defect 6: a user's spline in mode −−+ printed the paper's snapshot pose).
+    #[test]
+    fn only_the_papers_task_compares_with_the_paper() {
+        assert!(is_papers_task(&Scenario::paper()));
+        let mut k0 = Scenario::paper();
+        k0.controller.k_nm = 0.0;
+        k0.name = "no avoidance".into();
+        assert!(
+            is_papers_task(&k0),
+            "another controller on the paper's task"
+        );
+        let spline = Scenario::from_toml(
+            "[manipulator]\nworking_mode = \"--+\"\n[path]\nkind = \"spline\"\n\
+             points_m = [[0.23, 0.20], [0.26, 0.23], [0.30, 0.22]]\nduration_s = 2.0\n",
+        )
+        .unwrap();
+        assert!(!is_papers_task(&spline), "a user's path");
+        let mut mode = Scenario::paper();
+        mode.manipulator.working_mode = "--+".parse().unwrap();
+        assert!(!is_papers_task(&mode), "another working mode");
+        let mut start = Scenario::paper();
+        start.start.alpha_rad = 0.3;
+        assert!(!is_papers_task(&start), "another start");
+        let m = Manipulator::paper();
+        let c = run_context(&spline, "x", &m, WorkingMode::PAPER);
+        assert!(!c.compare_with_paper);
+    }
 }

@@ -69,6 +69,9 @@ pub struct RunContext<'a> {
     pub alpha0_rad: f64,
     /// The run's planned duration, seconds (the time axes).
     pub duration_s: f64,
+    /// Whether the run is of the paper's own task (its manipulator, path and start): only
+    /// then do the snapshots of figs. 9–10 print the paper's snapshot pose beside the run's.
+    pub compare_with_paper: bool,
 }
 
 impl RunContext<'_> {
@@ -1192,11 +1195,20 @@ impl ContourFigure<'_> {
             ),
         };
         let extra = match (self.paper, self.at) {
-            (Some((_, p)), Some(i)) => {
+            // The paper's pose beside the run's only for the paper's own task: another
+            // scenario's run passes elsewhere, and its snapshot is only where it came nearest.
+            (Some((_, p)), Some(i)) if self.ctx.compare_with_paper => {
                 let r = &self.run.records[i];
                 format!(
                     "paper: (x, y, α) = ({:.4}, {:.4}, {:.4}); run: ({:.4}, {:.4}, {:.4})",
                     p.x_m, p.y_m, p.alpha_rad, r.position_m[0], r.position_m[1], r.config.alpha
+                )
+            }
+            (Some(_), Some(i)) => {
+                let r = &self.run.records[i];
+                format!(
+                    "run: (x, y, α) = ({:.4}, {:.4}, {:.4})",
+                    r.position_m[0], r.position_m[1], r.config.alpha
                 )
             }
             (_, None) => "no records: the start orientation".into(),

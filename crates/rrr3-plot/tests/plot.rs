@@ -94,6 +94,7 @@ fn ctx<'a>(sc: &'a Scenario, p: &'a Parts) -> RunContext<'a> {
         mode: sc.working_mode().unwrap(),
         alpha0_rad: sc.start.alpha_rad,
         duration_s: sc.run.duration_s,
+        compare_with_paper: true,
     }
 }
 
@@ -425,4 +426,48 @@ fn sweep_figures_for_one_and_two_keys_and_a_typed_error_for_ragged_data() {
         write_sweep_figures(&dir, &ragged, Formats::BOTH),
         Err(PlotError::OutOfRange { .. })
     ));
+}
+
+/// Figs. 9–10 print the paper's snapshot pose beside the run's only for the paper's own
+/// task ([`RunContext::compare_with_paper`]); a user's scenario gets the run's pose alone
+/// (issue 20, defect 6). A 0.4 s paper run on coarse maps: the snapshots are the records
+/// nearest the paper's points, wherever the run got to.
+#[test]
+fn only_the_papers_task_prints_the_papers_snapshot_pose() {
+    let mut sc = Scenario::paper();
+    sc.run.duration_s = 0.4;
+    let run = RunData::from_run(&sc.build(std::path::Path::new(".")).unwrap().run());
+    let p = parts(&sc);
+    let opts = RunFigureOptions {
+        contour_resolution: 24,
+        path_map: false,
+        ..RunFigureOptions::paper()
+    };
+    // The paper's fig. 9a pose, as printed.
+    let papers = "paper: (x, y, α) = (0.2325, 0.2300, -0.0033)";
+    for compare in [true, false] {
+        let c = RunContext {
+            compare_with_paper: compare,
+            ..ctx(&sc, &p)
+        };
+        let dir = scratch(&format!("compare-{compare}"));
+        let maps = maps_of(&c, &p, &run, None, &opts);
+        let figs = write_run_figures(&dir, &c, &run, None, &maps, &opts).unwrap();
+        let svg = check_files(by_name(&figs, "fig09a_contours"));
+        assert_eq!(
+            svg.contains(papers),
+            compare,
+            "compare_with_paper = {compare}"
+        );
+        for name in [
+            "fig09b_contours",
+            "fig09c_contours",
+            "fig10a_contours",
+            "fig10b_contours",
+        ] {
+            let svg = check_files(by_name(&figs, name));
+            assert_eq!(svg.contains("paper: (x, y, α)"), compare, "{name}");
+            assert!(svg.contains("run: "), "{name}: the run's pose is printed");
+        }
+    }
 }
