@@ -246,3 +246,33 @@ fn an_interrupt_stops_the_run_at_the_time_reached_with_its_last_record() {
     assert_eq!(r.records.last().unwrap().t_s, t_s);
     assert_eq!((seen, last_t), (r.records_written, t_s));
 }
+
+/// The literal strings of a `-> Literal[...]` return type of `def name` in a Python stub.
+fn stub_literals(stub: &str, name: &str) -> Vec<String> {
+    let at = stub
+        .find(&format!("def {name}("))
+        .unwrap_or_else(|| panic!("no `def {name}` in the stub"));
+    let rest = &stub[at..];
+    let open = rest.find("Literal[").expect("a Literal return type") + "Literal[".len();
+    let close = open + rest[open..].find(']').expect("a closed Literal");
+    rest[open..close]
+        .split(',')
+        .map(|s| s.trim().trim_matches('"').to_string())
+        .filter(|s| !s.is_empty())
+        .collect()
+}
+
+/// The Python stubs' `RunResult.status` and `RunResult.stop_reason` literals are exactly the
+/// strings the Rust layer writes ([`rrr3::sim::Outcome::as_str`], [`StopReason::tag`]; issue
+/// 20: `failed`, `no_corridor` and `interrupted` were missing).
+#[test]
+fn the_python_stubs_list_every_status_and_stop_reason() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/crates/rrr3-py/python/rrr3/_rrr3.pyi"
+    );
+    let stub = std::fs::read_to_string(path).expect("the stub");
+    let status: Vec<&str> = rrr3::sim::Outcome::ALL.map(|o| o.as_str()).to_vec();
+    assert_eq!(stub_literals(&stub, "status"), status);
+    assert_eq!(stub_literals(&stub, "stop_reason"), StopReason::TAGS);
+}

@@ -205,8 +205,8 @@ impl PyScenario {
 ///
 /// ``result["alpha_rad"]`` (and every other column of ``timeseries.csv``, listed in
 /// ``result.columns``) is a float64 numpy array; ``result.summary`` is the ``summary.json``
-/// dict; ``result.status`` is ``"completed"`` or ``"failed"`` and ``result.stop_reason`` says
-/// why it stopped (``"completed"``, ``"singularity"``, …).
+/// dict; ``result.status`` is ``"completed"``, ``"failed"`` or ``"interrupted"`` and
+/// ``result.stop_reason`` says why it stopped (``"completed"``, ``"singularity"``, …).
 #[pyclass(name = "RunResult", module = "rrr3", frozen)]
 pub struct PyRunResult {
     records: Vec<Record>,
@@ -269,7 +269,7 @@ impl PyRunResult {
         from_json(py, &self.summary_json)
     }
 
-    /// ``"completed"`` or ``"failed"``.
+    /// ``"completed"``, ``"failed"`` or ``"interrupted"`` (as in ``summary.json``).
     #[getter]
     fn status(&self) -> &'static str {
         self.summary.status.as_str()

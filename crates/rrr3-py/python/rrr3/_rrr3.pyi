@@ -8,7 +8,7 @@ fresh float64 C-contiguous numpy arrays. Angles are radians, lengths metres, SI 
 from __future__ import annotations
 
 import os
-from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, Iterator, List, Literal, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -218,13 +218,29 @@ class RunResult:
     def summary(self) -> Dict[str, Any]:
         """The ``summary.json`` dict (with the scenario that ran under ``"scenario"``)."""
     @property
-    def status(self) -> str:
-        """``"completed"`` or ``"failed"``."""
+    def status(self) -> Literal["completed", "failed", "interrupted"]:
+        """``"completed"``, ``"failed"`` or ``"interrupted"`` (as in ``summary.json``)."""
     @property
-    def stop_reason(self) -> str:
-        """``"completed"``, ``"singularity"``, ``"type_i_singularity"``,
-        ``"fk_not_converged"``, ``"branch_jump"``, ``"reference_out_of_reach"``,
-        ``"task_singular"``, ``"non_finite_state"`` or ``"step_size_too_small"``."""
+    def stop_reason(
+        self,
+    ) -> Literal[
+        "completed",
+        "singularity",
+        "fk_not_converged",
+        "type_i_singularity",
+        "branch_jump",
+        "reference_out_of_reach",
+        "task_singular",
+        "non_finite_state",
+        "failed",
+        "step_size_too_small",
+        "no_corridor",
+        "interrupted",
+    ]:
+        """Why the run stopped: ``"completed"``, ``"singularity"``, ``"fk_not_converged"``,
+        ``"type_i_singularity"``, ``"branch_jump"``, ``"reference_out_of_reach"``,
+        ``"task_singular"``, ``"non_finite_state"``, ``"failed"``, ``"step_size_too_small"``,
+        ``"no_corridor"`` or ``"interrupted"``."""
     @property
     def stop_detail(self) -> str: ...
     def to_dict(self) -> Dict[str, Float1]: ...
