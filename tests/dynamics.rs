@@ -635,12 +635,10 @@ fn rk4_run(
     steps: usize,
 ) -> Run {
     let m = model.manipulator();
-    let settings = RunSettings {
-        integrator: Integrator::Rk4 { dt_s: dt },
-        duration_s: steps as f64 * dt,
-        record_every: Some(1),
-        ..RunSettings::paper()
-    };
+    let mut settings = RunSettings::paper();
+    settings.integrator = Integrator::Rk4 { dt_s: dt };
+    settings.duration_s = steps as f64 * dt;
+    settings.record_every = Some(1);
     let sim = Simulation::builder(
         model.clone(),
         Box::new(OpenLoop(tau)),
@@ -1049,4 +1047,23 @@ fn the_three_evaluations_agree_on_the_s_threshold() {
     assert_eq!(a.config.theta, lo.theta);
     assert_eq!(b.config.theta, lo.theta);
     assert_eq!(c.config.theta, lo.theta);
+}
+
+/// `Model::dmass_dq` with a coordinate index past the seventh is a panic that says so (issue
+/// 20: it gave silent zeros, which a Christoffel sum over a wrong range would take as a
+/// valid term). Caught here with `catch_unwind` (the house has no `#[should_panic]`).
+#[test]
+fn dmass_dq_past_the_seventh_coordinate_panics_with_a_message() {
+    let model = Model::paper();
+    let (_, q) = rrr3::reference::paper_start();
+    let t = Trig::new(&q);
+    assert!(model.dmass_dq(&t, 6).amax() > 0.0, "∂M/∂α is not zero");
+    let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| model.dmass_dq(&t, 7)));
+    let payload = caught.expect_err("k = 7 must not give a matrix");
+    let msg = payload
+        .downcast_ref::<String>()
+        .map(String::as_str)
+        .or_else(|| payload.downcast_ref::<&str>().copied())
+        .unwrap_or_default();
+    assert!(msg.contains("coordinate index 7"), "{msg}");
 }

@@ -229,8 +229,9 @@ impl Reduced {
     }
 }
 
-/// The multiplier form's solution (eq. 21).
+/// The multiplier form's solution (eq. 21), made by [`Model`] only (`#[non_exhaustive]`).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct MultiplierSolution {
     /// `q̈` (7).
     pub q_ddot: Vector7,
@@ -320,7 +321,15 @@ impl Model {
 
     /// `∂M/∂q_k` (analytic). Column `k` of each body's Jv is `L·e'(q_k + δ)`, whose derivative
     /// is `−L·e(q_k + δ)`; the other columns do not depend on `q_k`.
+    ///
+    /// # Panics
+    /// If `k ≥ 7`: `q` has seven coordinates (θ1..θ3, φ1..φ3, α), and a larger index is a
+    /// bug in the caller, as an index out of a slice is (it used to give silent zeros).
     pub fn dmass_dq(&self, t: &Trig, k: usize) -> Matrix7 {
+        assert!(
+            k < 7,
+            "dmass_dq: coordinate index {k} out of range: q has 7 coordinates (0..7)"
+        );
         let mut d = Matrix7::zeros();
         for b in &self.bodies {
             let jv = b.centre.jacobian(t);
@@ -544,8 +553,10 @@ fn check_state(theta: &Vector3<f64>, theta_dot: &Vector3<f64>) -> Result<(), Dyn
     Ok(())
 }
 
-/// Everything one evaluation of the per-step hot path computes.
+/// Everything one evaluation of the per-step hot path computes, made by [`Model::evaluate`]
+/// and its forms, or as a buffer to build in ([`StepEval::buffer`]); `#[non_exhaustive]`.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct StepEval {
     /// The configuration found by branch-following FK.
     pub config: Configuration,
@@ -555,6 +566,29 @@ pub struct StepEval {
     pub vel: VelocitySet,
     /// The reduced model.
     pub reduced: Reduced,
+}
+
+impl StepEval {
+    /// A buffer for [`Model::evaluate_from_into`]: `kin`'s configuration at rest (zero
+    /// rates, J1, J̇1·θ̇ and ∂P/∂θ, an identity Mθ), meant to be overwritten.
+    pub fn buffer(kin: &Kinematics) -> Self {
+        StepEval {
+            config: *kin.config(),
+            fk: FkInfo::default(),
+            vel: VelocitySet {
+                kin: kin.clone(),
+                rates: Rates {
+                    theta_dot: Vector3::zeros(),
+                    q_dot: Vector7::zeros(),
+                    jdot_q_theta_theta_dot: Vector7::zeros(),
+                },
+                j1: Matrix2x3::zeros(),
+                j1_dot_theta_dot: Vector2::zeros(),
+                dp_dtheta: RowVector3::zeros(),
+            },
+            reduced: Reduced::new(Matrix3::identity(), Vector3::zeros(), kin.s()),
+        }
+    }
 }
 
 impl Model {

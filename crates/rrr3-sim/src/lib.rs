@@ -37,7 +37,8 @@ pub use output::summary_json;
 pub use output::{
     CSV_COLUMNS, CsvWriter, Outcome, RunStats, Summary, record_row, write_csv, write_summary,
 };
-pub use robust::{Actuators, Robustness, Sensors, normal6, plant_start, quantise};
+use robust::plant_start;
+pub use robust::{Actuators, Robustness, Sensors};
 pub use runner::{
     ControlTiming, DEFAULT_OUTPUT_INTERVAL_S, DEFAULT_S_STOP, Integrator, KeepRecords, MIN_STEP_S,
     PAPER_DT_S, PAPER_DURATION_S, Record, RecordSink, RunOptions, RunResult, RunSettings,

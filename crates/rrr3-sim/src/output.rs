@@ -298,8 +298,11 @@ impl RunStats {
 }
 
 /// A run's outcome in three words: the `status` of `summary.json` and of `sweep.csv`.
+///
+/// `#[non_exhaustive]`: match the ones you handle, or use [`Outcome::as_str`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum Outcome {
     /// The run reached its duration.
     Completed,
@@ -354,6 +357,7 @@ impl std::str::FromStr for Outcome {
 
 /// Aggregates of a run (the body of `summary.json`, less the scenario).
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[non_exhaustive]
 pub struct Summary {
     /// The outcome (`"completed"`, `"failed"` or `"interrupted"` in the files).
     pub status: Outcome,

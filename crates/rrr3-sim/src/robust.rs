@@ -135,7 +135,7 @@ pub struct Robustness {
 
 /// `θ` rounded to the nearest count of an encoder with `counts` counts per revolution.
 #[inline]
-pub fn quantise(theta: f64, counts: u32) -> f64 {
+pub(crate) fn quantise(theta: f64, counts: u32) -> f64 {
     let step = std::f64::consts::TAU / f64::from(counts);
     (theta / step).round() * step
 }
@@ -153,7 +153,7 @@ const GOLDEN_GAMMA: u64 = 0x9E37_79B9_7F4A_7C15;
 /// Six independent standard normal draws for sample `k` of the stream `seed`: a SplitMix64
 /// stream started at a mix of `(seed, k)`, three Box–Muller pairs. A pure function of
 /// `(seed, k)`, so a run's noise does not depend on how many stages the integrator evaluates.
-pub fn normal6(seed: u64, k: u64) -> [f64; 6] {
+pub(crate) fn normal6(seed: u64, k: u64) -> [f64; 6] {
     let mut state = mix64(seed ^ mix64(k.wrapping_add(GOLDEN_GAMMA)));
     let mut next = || {
         state = state.wrapping_add(GOLDEN_GAMMA);
@@ -212,7 +212,7 @@ pub(crate) fn same_geometry(a: &Manipulator, b: &Manipulator) -> bool {
 /// The plant's own configuration at the active angles of `nominal` (a configuration of the
 /// controller's model): of the plant's assembly modes in `mode`, the one nearest to
 /// `nominal` in (φ, α). `None` if the plant cannot be assembled there in that mode.
-pub fn plant_start(
+pub(crate) fn plant_start(
     plant: &Manipulator,
     nominal: &Configuration,
     mode: WorkingMode,

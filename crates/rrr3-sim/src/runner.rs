@@ -12,16 +12,16 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use nalgebra::{Matrix2x3, Matrix3, RowVector3, SVector, Vector2, Vector3};
+use nalgebra::{SVector, Vector3};
 use rrr3_control::{
     ControlError, ControlInput, ControlOutput, Controller, RefPoint, Reference, Side,
 };
-use rrr3_dynamics::{DynamicsError, Model, Reduced, StepEval};
+use rrr3_dynamics::{DynamicsError, Model, StepEval};
 use rrr3_geometry::{
-    BranchJumpKind, BranchOptions, Configuration, FkInfo, GeometryError, Leg, OrientationIk, Pose,
+    BranchJumpKind, BranchOptions, Configuration, GeometryError, Leg, OrientationIk, Pose,
     PotentialScale, WorkingMode, inverse_kinematics,
 };
-use rrr3_velocity::{Kinematics, Rates, VelocityError, VelocitySet};
+use rrr3_velocity::{Kinematics, VelocityError};
 
 use crate::robust::{DelayLine, Robustness, plant_start, same_geometry};
 use crate::{RunStats, SimError};
@@ -29,8 +29,9 @@ use crate::{RunStats, SimError};
 /// The integrated state `(θ, θ̇, W)`.
 pub type State = SVector<f64, 7>;
 
-/// The time integrator.
+/// The time integrator (`#[non_exhaustive]`: integrators may be added).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum Integrator {
     /// Classical fixed-step Runge–Kutta 4.
     Rk4 {
@@ -48,8 +49,9 @@ pub enum Integrator {
     },
 }
 
-/// When the controller runs.
+/// When the controller runs (`#[non_exhaustive]`: timings may be added).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum ControlTiming {
     /// Inside every integrator stage (the paper's idealisation).
     Continuous,
@@ -61,7 +63,11 @@ pub enum ControlTiming {
 }
 
 /// Everything about a run except the model, controller and reference.
+///
+/// `#[non_exhaustive]`: start from [`RunSettings::paper`] (or [`crate::Scenario::settings`])
+/// and set fields; [`SimulationBuilder::build`] checks them ([`RunSettings::validate`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct RunSettings {
     /// The integrator.
     pub integrator: Integrator,
@@ -468,8 +474,9 @@ pub struct Record {
 }
 
 /// What a run produced: the records it was asked to keep, the aggregates of every step, and
-/// why it stopped.
+/// why it stopped. Made by a run only (`#[non_exhaustive]`).
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct RunResult {
     /// The records kept, in time order, by the policy of [`RunOptions::keep`]: with
     /// [`KeepRecords::All`] (what [`Simulation::run`] does) every written record, i.e. every
@@ -772,22 +779,7 @@ impl Stage {
     /// contents are never read before a stage is built into it.
     fn empty(kin: &Kinematics) -> Self {
         Stage {
-            eval: StepEval {
-                config: *kin.config(),
-                fk: FkInfo::default(),
-                vel: VelocitySet {
-                    kin: kin.clone(),
-                    rates: Rates {
-                        theta_dot: Vector3::zeros(),
-                        q_dot: SVector::zeros(),
-                        jdot_q_theta_theta_dot: SVector::zeros(),
-                    },
-                    j1: Matrix2x3::zeros(),
-                    j1_dot_theta_dot: Vector2::zeros(),
-                    dp_dtheta: RowVector3::zeros(),
-                },
-                reduced: Reduced::new(Matrix3::identity(), Vector3::zeros(), kin.s()),
-            },
+            eval: StepEval::buffer(kin),
             parts: StageParts {
                 ctrl: ControlOutput::default(),
                 cmd: ControlOutput::default(),
