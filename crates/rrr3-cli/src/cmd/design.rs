@@ -272,7 +272,7 @@ fn write_figures(dir: &Path, p: &Problem, run: &DesignRun) -> Result<()> {
     for (label, sc) in &robots {
         let parts = ScenarioParts::of(sc, &task.base_dir)?;
         let c = sc.corridor(&task.base_dir)?;
-        let start = sc.build(&task.base_dir)?.start;
+        let start = *sc.build(&task.base_dir)?.start();
         built.push((label.clone(), parts, c, start));
     }
     if built.len() == 2 {
