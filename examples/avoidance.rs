@@ -245,7 +245,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let corridors: Vec<Corridor> = parallel(cases.len(), |i| {
         let sc = &cases[i].sc;
         let m = sc.manipulator().expect("valid manipulator");
-        let mode = sc.working_mode().expect("valid mode");
+        let mode = sc.manipulator.working_mode;
         let r = sc.reference(Path::new(".")).expect("valid path");
         let mut o = CorridorOptions::new(sc.start.alpha_rad);
         o.max_turn_rad_per_m = sc.corridor.max_turn_rad_per_m;
@@ -605,7 +605,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 controller: &label,
                 run_label: "along the planned corridor",
                 manipulator: &m,
-                mode: sc.working_mode()?,
+                mode: sc.manipulator.working_mode,
                 alpha0_rad: sc.start.alpha_rad,
                 duration_s: sc.run.duration_s,
                 compare_with_paper: false,
@@ -637,7 +637,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let reference = sc.reference(Path::new("."))?;
         let mut o = sc.corridor_options();
         o.max_turn_rad_per_m = 2.0 / 0.07;
-        let g = rrr3::analysis::corridor_grid(&m, sc.working_mode()?, &reference, &o)?;
+        let g = rrr3::analysis::corridor_grid(&m, sc.manipulator.working_mode, &reference, &o)?;
         let mut servo_sc = sc.clone();
         servo_sc.controller.kind = ControllerKind::Servo;
         let run = RunData::from_run(&servo_sc.build(Path::new("."))?.run());
@@ -646,7 +646,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             controller: "servo, k = 115 N·m",
             run_label: "with the orientation servo",
             manipulator: &m,
-            mode: sc.working_mode()?,
+            mode: sc.manipulator.working_mode,
             alpha0_rad: 0.0,
             duration_s: sc.run.duration_s,
             compare_with_paper: true,

@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use rrr3::sim::{Scenario, SweepParam, sweep};
+use rrr3::sim::{Grid, GridAxis, Scenario, Shard, run_grid};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<f64> = std::env::args()
@@ -21,23 +21,24 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let ks: Vec<f64> = (0..=n).map(|i| lo + step * i as f64).collect();
     let mut sc = Scenario::paper();
     sc.controller.null_damping_per_s = Some(damping);
-    let pts = sweep(&sc, Path::new("."), SweepParam::KNm, &ks)?;
+    let grid = Grid::new(vec![GridAxis::floats("controller.k_nm", &ks)])?;
+    let rows = run_grid(&sc, Path::new("."), &grid, Shard::ALL, 0)?;
     println!("null-space damping {damping} 1/s");
     println!(
         "{:>8} {:>12} {:>8} {:>10} {:>10} {:>10} {:>10}",
         "k N·m", "status", "t_end", "min|S|", "α min °", "α max °", "max|τ| N·m"
     );
-    for p in &pts {
-        let s = &p.summary;
+    for (r, k) in rows.iter().zip(&ks) {
+        let s = &r.summary;
         println!(
             "{:>8.1} {:>12} {:>8.3} {:>10.3e} {:>10.1} {:>10.1} {:>10.3}",
-            p.value,
+            k,
             s.stop_reason,
             s.t_end_s,
             s.s_min_abs,
             s.alpha_min_rad.to_degrees(),
             s.alpha_max_rad.to_degrees(),
-            p.tau_max_abs_nm
+            r.tau_max_abs_nm
         );
     }
     Ok(())

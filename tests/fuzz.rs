@@ -78,8 +78,7 @@ fn bases() -> Vec<String> {
         .replace(
             "# alpha_range_rad = [-3.14, 3.14]",
             "alpha_range_rad = [-3.14, 3.14]",
-        )
-        .replace("# record_every = 1", "record_every = 1");
+        );
     vec![
         template,
         format!(
@@ -448,6 +447,8 @@ fn check_file(text: &str, broken: &Broken) -> Result<(), TestCaseError> {
         // A typed set-up error (the match is the check that it is one of these).
         Err(
             SimError::Geometry(_)
+            | SimError::Manipulator(_)
+            | SimError::Plant(_)
             | SimError::Control(_)
             | SimError::Analysis(_)
             | SimError::Io { .. }

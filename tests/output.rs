@@ -6,7 +6,7 @@
 //!   aggregates of the same run written at every step.
 //! - The CSV streamed through [`CsvWriter`] is byte for byte what [`write_csv`] writes of the
 //!   kept records; [`KeepRecords`] keeps what it says and always the last record.
-//! - The old `run.record_every` still writes every n-th step.
+//! - The removed `run.record_every` is an unknown key.
 //! - An interrupt between two steps stops the run at the time reached, with its last record.
 
 use std::path::Path;
@@ -202,14 +202,12 @@ fn the_streamed_csv_is_what_write_csv_writes_and_keep_keeps_what_it_says() {
 }
 
 #[test]
-fn the_old_record_every_key_writes_every_nth_step() {
+fn the_removed_record_every_key_is_refused_naming_it() {
+    // 0.1.0 has never been published: the output grid (`integrator.output_interval_s`) is the
+    // one way to thin the rows, and the old key is an unknown key like any other.
     let text = format!("[run]\nduration_s = {GRID_RUN_S}\nrecord_every = 4\n");
-    let sc = Scenario::from_toml(&text).unwrap();
-    assert_on_grid(&run(&sc), 4.0 * DT_S, GRID_RUN_S, "record_every = 4");
-    // A file from `rrr3 init` before the output grid says `record_every = 1`: every step.
-    let text = format!("[run]\nduration_s = {GRID_RUN_S}\nrecord_every = 1\n");
-    let sc = Scenario::from_toml(&text).unwrap();
-    assert_on_grid(&run(&sc), DT_S, GRID_RUN_S, "record_every = 1");
+    let e = Scenario::from_toml(&text).unwrap_err().to_string();
+    assert!(e.contains("record_every"), "{e}");
 }
 
 #[test]

@@ -425,7 +425,7 @@ fn the_paper_scenario_equals_the_layer_presets() {
         sc.manipulator_spec().expect("valid"),
         ManipulatorSpec::paper()
     );
-    assert_eq!(sc.working_mode().expect("valid"), WorkingMode::PAPER);
+    assert_eq!(sc.manipulator.working_mode, WorkingMode::PAPER);
     assert_eq!(sc.settings(), RunSettings::paper());
     assert_eq!(
         sc.reference(Path::new(".")).expect("valid"),
@@ -593,14 +593,9 @@ const BAD_FILES: &[(&str, &str, &str)] = &[
         "run.duration_s",
     ),
     (
-        "record_every = 0",
-        "[run]\nrecord_every = 0\n",
-        "run.record_every",
-    ),
-    (
-        "negative record_every",
-        "[run]\nrecord_every = -1\n",
-        "run.record_every",
+        "the removed record_every",
+        "[run]\nrecord_every = 1\n",
+        "record_every",
     ),
     (
         "non-finite start",
@@ -643,10 +638,16 @@ fn a_valid_scenario_that_cannot_be_built_is_a_typed_error() {
     // A degenerate (collinear) base passes the range checks and fails in the geometry layer.
     let text = "[manipulator]\nbase_m = [[0.0, 0.0], [0.27, 0.0], [0.54, 0.0]]\n";
     let sc = Scenario::from_toml(text).expect("in range");
-    assert!(matches!(
-        sc.build(Path::new(".")),
-        Err(SimError::Geometry(GeometryError::DegenerateBase { .. }))
-    ));
+    let e = sc.build(Path::new(".")).err();
+    assert!(
+        matches!(
+            e,
+            Some(SimError::Manipulator(GeometryError::DegenerateBase { .. }))
+        ),
+        "{e:?}"
+    );
+    // It says that the manipulator failed, not the start configuration.
+    assert_eq!(e.map(|e| e.to_string()).as_deref(), Some("the manipulator"));
     // A CSV path whose file does not exist.
     let sc = Scenario::from_toml("[path]\nkind = \"csv\"\nfile = \"no-such-file.csv\"\n")
         .expect("in range");

@@ -133,7 +133,7 @@ impl ScenarioParts {
         sc.validate()?;
         Ok(Self {
             manipulator: sc.manipulator()?,
-            mode: sc.working_mode()?,
+            mode: sc.manipulator.working_mode,
             reference: sc.reference(base)?,
             label: controller_label(sc),
         })

@@ -35,7 +35,7 @@ enum Command {
         #[arg(long, allow_hyphen_values = true, value_name = "X,Y,ALPHA")]
         pose: String,
         /// Working mode (`+-+`, `+,-,+`) or `all` for the eight modes. Default: the scenario's.
-        #[arg(long = "mode", alias = "modes", allow_hyphen_values = true)]
+        #[arg(long = "mode", allow_hyphen_values = true)]
         mode: Option<String>,
         /// Angles in degrees (input and table).
         #[arg(long)]

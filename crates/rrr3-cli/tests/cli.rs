@@ -139,7 +139,7 @@ fn bad_input_exits_2_with_one_line_and_no_panic() {
         ),
         (
             "bad mode string",
-            &["ik", "--pose", START_POSE, "--modes", "+x+"],
+            &["ik", "--pose", START_POSE, "--mode", "+x+"],
         ),
         (
             "missing config file",

@@ -218,12 +218,19 @@ fn an_interrupted_sweep_keeps_only_finished_rows() {
     let dir = TempDir::new("sweep");
     let scenario = dir.path().join("long.toml");
     std::fs::write(&scenario, "[controller]\nkind = \"barrier\"\n").unwrap();
-    let json = dir.path().join("sweep.json");
+    let out = dir.path().join("out");
+    let json = out.join("sweep.json");
     let mut child = rrr3()
-        .args(["sweep", "--set", "run.duration_s=0.002,3600", "--config"])
+        .args([
+            "sweep",
+            "--set",
+            "run.duration_s=0.002,3600",
+            "--no-plots",
+            "--config",
+        ])
         .arg(&scenario)
-        .arg("--json")
-        .arg(&json)
+        .arg("--out")
+        .arg(&out)
         .stdin(Stdio::null())
         .stdout(Stdio::null())
         .stderr(Stdio::null())

@@ -1,6 +1,6 @@
 //! Tests of `rrr3 sweep` as a user runs it: a grid over two keys, bad keys, values and
-//! ranges (exit 2 naming the key), shards merged back into the unsharded sweep, the old
-//! `--param/--values` form, and the figures.
+//! ranges (exit 2 naming the key), shards merged back into the unsharded sweep, the
+//! table, and the figures.
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -244,41 +244,11 @@ fn shards_merged_equal_the_unsharded_sweep_row_for_row() {
 }
 
 #[test]
-fn the_old_param_values_form_is_the_same_sweep() {
-    let tmp = TempDir::new("alias");
-    let (old, new) = (tmp.join("old"), tmp.join("new"));
-    ok(&rrr3(&[
-        "sweep",
-        "--param",
-        "k",
-        "--values",
-        "100,115",
-        "--set",
-        SHORT,
-        "--quiet",
-        "--no-plots",
-        "--out",
-        s(&old),
-    ]));
-    ok(&rrr3(&[
-        "sweep",
-        "--set",
-        "controller.k_nm=100,115",
-        "--set",
-        SHORT,
-        "--quiet",
-        "--no-plots",
-        "--out",
-        s(&new),
-    ]));
-    assert_eq!(csv_without_wall_time(&old), csv_without_wall_time(&new));
-    // And the table on stdout has one line per run below its header.
+fn the_table_has_one_line_per_run() {
     let o = rrr3(&[
         "sweep",
-        "--param",
-        "kp",
-        "--values",
-        "900:1100:100",
+        "--set",
+        "controller.kp=900:1100:100",
         "--set",
         SHORT,
     ]);

@@ -91,7 +91,7 @@ fn ctx<'a>(sc: &'a Scenario, p: &'a Parts) -> RunContext<'a> {
         controller: "paper controller",
         run_label: "with avoidance",
         manipulator: &p.m,
-        mode: sc.working_mode().unwrap(),
+        mode: sc.manipulator.working_mode,
         alpha0_rad: sc.start.alpha_rad,
         duration_s: sc.run.duration_s,
         compare_with_paper: true,

@@ -138,6 +138,8 @@ pub fn sim(e: SimError) -> PyErr {
             }
         }
         SimError::Geometry(g) => with_prefix(geometry(g), "start: "),
+        SimError::Manipulator(g) => with_prefix(geometry(g), "manipulator: "),
+        SimError::Plant(g) => with_prefix(geometry(g), "plant: "),
         SimError::Control(c) => PyValueError::new_err(message_of(c)),
         _ => raise("Rrr3Error", message, |_| Ok(())),
     }

@@ -100,7 +100,13 @@ pub enum SimError {
         /// What is wrong.
         why: String,
     },
-    /// From the geometry layer (e.g. the start pose is out of reach).
+    /// The scenario's mechanism is not a valid 3-RRR (a degenerate base, a bad length).
+    #[error("the manipulator")]
+    Manipulator(#[source] GeometryError),
+    /// The plant's mechanism (`[plant]`'s scales and errors applied) is not valid.
+    #[error("the plant's manipulator (`[plant]`)")]
+    Plant(#[source] GeometryError),
+    /// From the geometry layer at the start (e.g. the start pose is out of reach).
     #[error("the start configuration")]
     Geometry(#[from] GeometryError),
     /// From the control layer (e.g. a bad path).

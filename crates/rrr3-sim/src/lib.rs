@@ -12,8 +12,8 @@
 //! (the run directory: [`RunDirWriter`] as the run goes, [`write_run_dir`] after, and
 //! [`read_timeseries`], [`read_run_end`] to read it back;
 //! [`write_csv`], [`write_summary`], [`summary_json`], columns [`CSV_COLUMNS`]); a corridor
-//! as [`corridor_json`] and `corridor.csv` ([`write_corridor_csv`]). [`sweep()`]
-//! runs a scenario over a range of one parameter ([`SweepParam`]), and [`run_grid`] over the
+//! as [`corridor_json`] and `corridor.csv` ([`write_corridor_csv`]). [`run_grid`] runs a
+//! scenario over the
 //! grid of values of any keys ([`GridAxis::parse`] reads a key's values as a user writes them),
 //! split into deterministic shards for many machines ([`Shard`]), its files `sweep.json` and
 //! `sweep.csv` written, read and merged by [`SweepFile`].
@@ -27,13 +27,7 @@ mod overrides;
 mod robust;
 mod run_dir;
 mod runner;
-#[allow(
-    clippy::collapsible_if,
-    reason = "clippy 1.95 asks to fold one nested `if let` of `Scenario::validate` into a let-chain; \
-              scenario.rs is being reshaped elsewhere (issue 8, item 5): drop this with that"
-)]
 mod scenario;
-mod sweep;
 mod sweep_file;
 
 pub use corridor_out::{CORRIDOR_CSV_COLUMNS, corridor_json, write_corridor_csv};
@@ -60,7 +54,6 @@ pub use scenario::{
     PathShape, PerLeg, PlantConfig, PotentialKind, RunConfig, ScalingKind, Scenario, SensorsConfig,
     StartConfig,
 };
-pub use sweep::{SweepParam, SweepPoint, sweep, sweep_with};
 pub use sweep_file::{SWEEP_SUMMARY_COLUMNS, SweepFile};
 
 /// The lower-layer types in this crate's signatures.

@@ -82,9 +82,6 @@ pub struct RunSettings {
     /// Dormand–Prince clips its steps to land on it. A record is also written at t = 0 and
     /// at the last step reached, on the grid or not (the end, a stop, an interrupt).
     pub output_interval_s: f64,
-    /// RK4 only: write every n-th step instead of using [`RunSettings::output_interval_s`]
-    /// (the scenario's `run.record_every`, kept for files written before the output grid).
-    pub record_every: Option<usize>,
     /// Scale of the potential P (used in the records and by the avoidance law).
     pub potential: PotentialScale,
     /// Branch-following FK options.
@@ -100,7 +97,6 @@ impl RunSettings {
             control: ControlTiming::Continuous,
             s_stop: DEFAULT_S_STOP,
             output_interval_s: DEFAULT_OUTPUT_INTERVAL_S,
-            record_every: None,
             potential: PotentialScale::DetJEtaPhi,
             branch: BranchOptions::default(),
         }
@@ -1641,10 +1637,7 @@ impl Simulation {
 
     /// RK4 writes every `rk4_stride`-th step.
     fn rk4_stride(&self, dt_s: f64) -> usize {
-        match self.settings.record_every {
-            Some(n) => n.max(1),
-            None => ((self.settings.output_interval_s / dt_s).round() as usize).max(1),
-        }
+        ((self.settings.output_interval_s / dt_s).round() as usize).max(1)
     }
 
     /// The run from t = 0; `counts` are (accepted steps, rejected steps, evaluations).

@@ -91,7 +91,7 @@ impl Session {
         scenario.validate().map_err(js_err)?;
         Ok(Session {
             manipulator: scenario.manipulator().map_err(js_err)?,
-            mode: scenario.working_mode().map_err(js_err)?,
+            mode: scenario.manipulator.working_mode,
             reference: scenario.reference(Path::new(BASE_DIR)).map_err(js_err)?,
             scenario,
         })

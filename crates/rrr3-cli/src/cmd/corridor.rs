@@ -140,7 +140,7 @@ pub(crate) fn cmd_corridor(a: &CorridorArgs) -> Result<ExitCode> {
         bail!("--run: only used with --out (it is drawn on the figure)");
     }
     let c = sc.corridor(&base)?;
-    let mode = sc.working_mode()?;
+    let mode = sc.manipulator.working_mode;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&corridor_json(&c))?);
     } else {

@@ -28,7 +28,7 @@ pub(crate) fn cmd_ik(
     let list: Vec<WorkingMode> = match modes {
         Some("all") => WorkingMode::all().to_vec(),
         Some(s) => vec![s.parse()?],
-        None => vec![sc.working_mode()?],
+        None => vec![sc.manipulator.working_mode],
     };
     let mut items = Vec::new();
     for mode in list {

@@ -28,7 +28,7 @@ pub(crate) struct RunArgs {
     #[arg(long, allow_hyphen_values = true)]
     pub(crate) k: Option<f64>,
     /// Working mode, e.g. `+,-,+`.
-    #[arg(long = "mode", alias = "modes", allow_hyphen_values = true)]
+    #[arg(long = "mode", allow_hyphen_values = true)]
     pub(crate) mode: Option<String>,
     /// Potential scale: `det` (|det Jηφ|) or `s` (|S|, eq. 38 as printed).
     #[arg(long, value_enum)]
@@ -97,8 +97,6 @@ pub(crate) fn apply_overrides(sc: &mut Scenario, a: &RunArgs) -> Result<()> {
     }
     if let Some(o) = a.output_interval {
         sc.integrator.output_interval_s = o;
-        // The flag is the output grid: it replaces an old file's `run.record_every`.
-        sc.run.record_every = None;
     }
     if let Some(i) = a.integrator {
         sc.integrator.kind = match i {

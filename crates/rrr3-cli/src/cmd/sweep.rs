@@ -28,13 +28,6 @@ pub(crate) struct SweepArgs {
     /// alone against the base scenario, then every point, before any run.
     #[arg(long = "set", value_name = "KEY=VALUES", allow_hyphen_values = true)]
     set: Vec<String>,
-    /// Old form of `--set`: a parameter name (`k`, `kp`, `null_damping_per_s`, … or a
-    /// dotted key), with `--values`.
-    #[arg(long, hide = true, requires = "values")]
-    param: Option<String>,
-    /// Old form of `--set`: the values of `--param`.
-    #[arg(long, hide = true, allow_hyphen_values = true, requires = "param")]
-    values: Option<String>,
     /// Scenario file (TOML); default: the paper's scenario.
     #[arg(long)]
     config: Option<PathBuf>,
@@ -57,9 +50,6 @@ pub(crate) struct SweepArgs {
     /// No table on stdout.
     #[arg(long)]
     quiet: bool,
-    /// Old option: also write `sweep.json`'s content to this file.
-    #[arg(long, hide = true)]
-    json: Option<PathBuf>,
 }
 
 #[derive(clap::Subcommand)]
@@ -87,18 +77,11 @@ fn show(v: &toml::Value) -> String {
     }
 }
 
-/// The grid of `--set` (and the old `--param/--values`), each value checked alone against
+/// The grid of `--set`, each value checked alone against
 /// `base` with the single-valued keys set, through the scenario parser, so that an error
 /// names the key and the value.
 fn grid_of(a: &SweepArgs, base: &Scenario) -> Result<Grid> {
     let mut axes = Vec::new();
-    if let (Some(p), Some(v)) = (&a.param, &a.values) {
-        let key = match rrr3_sim::SweepParam::parse(p) {
-            Some(param) => param.key().to_string(),
-            None => p.clone(),
-        };
-        axes.push(GridAxis::parse(&key, v).map_err(|e| anyhow!("--param/--values: {e}"))?);
-    }
     for spec in &a.set {
         let (key, values) = spec
             .split_once('=')
@@ -252,10 +235,6 @@ pub(crate) fn cmd_sweep(a: &SweepArgs) -> Result<std::process::ExitCode> {
         .filter(|r| r.summary.status == Outcome::Completed)
         .count();
     eprintln!("rrr3: {ok} of {} runs completed", rows.len());
-    if let Some(path) = &a.json {
-        std::fs::write(path, serde_json::to_string_pretty(&file.to_json())? + "\n")
-            .with_context(|| format!("writing {}", path.display()))?;
-    }
     if let Some(dir) = &a.out {
         let written = write_files(&file, dir, a.no_plots)?;
         eprintln!(
