@@ -638,7 +638,7 @@ fn rk4_run(
     let mut settings = RunSettings::paper();
     settings.integrator = Integrator::Rk4 { dt_s: dt };
     settings.duration_s = steps as f64 * dt;
-    settings.record_every = Some(1);
+    settings.output_interval_s = dt;
     let sim = Simulation::builder(
         model.clone(),
         Box::new(OpenLoop(tau)),
