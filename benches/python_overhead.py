@@ -4,7 +4,7 @@
 
 1. ``Model.forward_dynamics``: the mean time of one call from Python (a ``Configuration``
    and two float64 arrays in, an array out) minus the mean time of the same work done in a
-   Rust loop (``Model._time_forward_dynamics``: loop check, Jacobians, reduced model,
+   Rust loop (``rrr3._rrr3._bench_forward_dynamics``, private: loop check, Jacobians, reduced model,
    Cholesky solve). The difference is the binding's overhead per call (target <= 1.5 µs).
 2. ``Scenario.paper().run()`` against the CLI (``rrr3 run --no-plots``): the median wall
    time of the whole Python call, and the median integration time each reports
@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 import rrr3
+from rrr3._rrr3 import _bench_forward_dynamics
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -38,7 +39,7 @@ def forward_dynamics_overhead(n: int, repeat: int) -> None:
     tau = rng.uniform(-1, 1, 3)
     fd = model.forward_dynamics
     py = min(timeit.repeat(lambda: fd(q, theta_dot, tau), number=n, repeat=repeat)) / n
-    rust = min(model._time_forward_dynamics(q, theta_dot, tau, n) for _ in range(repeat))
+    rust = min(_bench_forward_dynamics(model, q, theta_dot, tau, n) for _ in range(repeat))
     q7 = q.q
     py_q7 = min(timeit.repeat(lambda: fd(q7, theta_dot, tau), number=n, repeat=repeat)) / n
     lists = (theta_dot.tolist(), tau.tolist())

@@ -101,8 +101,11 @@ def test_bad_array_inputs_are_value_errors(m, q):
     model = rrr3.Model(m)
     with pytest.raises(ValueError, match="theta_dot: expected 3 numbers"):
         model.forward_dynamics(q, [1.0, 2.0], TAU)
-    with pytest.raises(ValueError, match="tau: expected 3 numbers"):
+    # a 2-D tau is a batch of three; its last axis must be 3 (the message names the shape)
+    with pytest.raises(ValueError, match=r"tau: expected shape \(3,\) or \(\.\.\., 3\), got shape \(3, 1\)"):
         model.forward_dynamics(q, THETA_DOT, np.zeros((3, 1)))
+    with pytest.raises(ValueError, match="tau: expected 3 numbers"):
+        model.forward_dynamics(q, THETA_DOT, np.zeros(4))
     with pytest.raises(ValueError):
         model.forward_dynamics(q, [np.nan, 0.0, 0.0], TAU)
     with pytest.raises(ValueError):
@@ -224,19 +227,29 @@ def test_a_bad_key_or_value_in_set_raises_value_error_naming_it(key, value, name
     assert sc == before
 
 
-def test_from_toml_text_and_path(tmp_path):
+def test_from_toml_takes_text_and_from_file_a_path(tmp_path):
     text = rrr3.Scenario.paper().to_toml().replace("k_nm = 115.0", "k_nm = 120.0")
     a = rrr3.Scenario.from_toml(text)
     p = tmp_path / "s.toml"
     p.write_text(text)
-    b = rrr3.Scenario.from_toml(p)
-    c = rrr3.Scenario.from_toml(str(p))
+    b = rrr3.Scenario.from_file(p)
+    c = rrr3.Scenario.from_file(str(p))
     assert a.get("controller.k_nm") == b.get("controller.k_nm") == c.get("controller.k_nm") == 120.0
-    assert b.base_dir == tmp_path
+    assert b.base_dir == tmp_path and c.base_dir == tmp_path
+    assert b == c  # (a differs from them in base_dir only)
+    assert a.to_toml() == b.to_toml()
     with pytest.raises(rrr3.ScenarioError, match="controller.bogus"):
         rrr3.Scenario.from_toml("[controller]\nbogus = 1\n")
     with pytest.raises(FileNotFoundError):
-        rrr3.Scenario.from_toml(tmp_path / "missing.toml")
+        rrr3.Scenario.from_file(tmp_path / "missing.toml")
+    # no guessing: a path object is refused by from_toml, which points to from_file
+    with pytest.raises(TypeError, match=r"Scenario\.from_file"):
+        rrr3.Scenario.from_toml(p)
+    with pytest.raises(TypeError, match="from_file: expected a path"):
+        rrr3.Scenario.from_file(3)
+    # a string is text, even when it names an existing file: it does not parse as TOML
+    with pytest.raises(rrr3.ScenarioError):
+        rrr3.Scenario.from_toml(str(p))
     manip = rrr3.Manipulator.from_toml("platform_side_m = 0.12\n")
     assert manip.platform_side_m == 0.12
     assert rrr3.Manipulator.from_toml(text) == rrr3.Manipulator.paper()

@@ -10,8 +10,8 @@ use rrr3_geometry::Trig;
 use rrr3_velocity::{Kinematics, Rates};
 
 use crate::convert::{array1, array2, vector};
-use crate::errors;
-use crate::geometry::{PyManipulator, config_arg, solved_config_arg};
+use crate::geometry::{PyManipulator, RowError, config_arg, solved_config_arg, solved_row};
+use crate::{batch, errors};
 
 /// The dynamic model of a manipulator: seven rigid bodies (uniform links with their mass
 /// centres at mid-length, the platform's at its centroid) on q = (θ, φ, α), closed by
@@ -121,12 +121,54 @@ impl PyModel {
     /// Forward dynamics θ̈ = Mθ⁻¹·(τ − Cθ·θ̇) (3,), rad/s².
     ///
     /// Raises ``SingularError`` near S = 0, ``ValueError`` for non-finite input.
+    ///
+    /// Batches: ``q`` (..., 7), ``theta_dot`` (..., 3) and ``tau`` (..., 3), any of them a
+    /// single point, broadcast against each other by numpy's rule and give θ̈ of shape
+    /// (broadcast leading shape, 3), each row equal to the one-point call. A row is NaN where
+    /// the one-point call raises ``SingularError`` or one of its inputs has a NaN or an
+    /// infinity (an unreachable row of a batched ``ik``); a finite q that does not close the
+    /// loop raises ``ValueError`` with its index. The loop runs with the GIL released.
+    #[pyo3(signature = (q, theta_dot, tau))]
     fn forward_dynamics<'py>(
         &self,
         q: &Bound<'py, PyAny>,
         theta_dot: &Bound<'py, PyAny>,
         tau: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let py = q.py();
+        if batch::is_batch(q)? || batch::is_batch(theta_dot)? || batch::is_batch(tau)? {
+            let mut bs =
+                batch::broadcast(&[(q, "q", 7), (theta_dot, "theta_dot", 3), (tau, "tau", 3)])?;
+            let (b_tau, b_td, b_q) = (bs.pop().unwrap(), bs.pop().unwrap(), bs.pop().unwrap());
+            let m = self.inner.manipulator();
+            let model = &self.inner;
+            let out = batch::rows(py, b_q.len(), 3, |i, row| {
+                let (td, tau) = (
+                    Vector3::from(b_td.row::<3>(i)),
+                    Vector3::from(b_tau.row::<3>(i)),
+                );
+                if !(td.iter().chain(tau.iter()).all(|v| v.is_finite())) {
+                    return Ok(());
+                }
+                let Some(q) = solved_row(m, b_q.row::<7>(i))? else {
+                    return Ok(());
+                };
+                let kin = match Kinematics::new(m, &q) {
+                    Ok(kin) => kin,
+                    Err(rrr3_velocity::VelocityError::Singular { .. }) => return Ok(()),
+                    Err(e) => return Err(RowError::Velocity(e)),
+                };
+                let rates = kin.rates(m, &td);
+                match model.reduced(&kin, &rates).forward(&tau) {
+                    Ok(acc) => row.copy_from_slice(acc.as_slice()),
+                    Err(rrr3_dynamics::DynamicsError::Singular { .. }) => {}
+                    Err(e) => return Err(RowError::Dynamics(e)),
+                }
+                Ok(())
+            })
+            .map_err(|(i, e)| e.into_py("q", &b_q.lead, i))?;
+            return Ok(batch::shaped(py, out, &b_q.lead, &[3])?.into_any());
+        }
         let tau = vector::<3>(tau, "tau")?;
         let (kin, rates) = self.state(q, theta_dot)?;
         let acc = self
@@ -134,7 +176,7 @@ impl PyModel {
             .reduced(&kin, &rates)
             .forward(&tau)
             .map_err(errors::dynamics)?;
-        Ok(array1(q.py(), acc.as_slice()))
+        Ok(array1(py, acc.as_slice()).into_any())
     }
 
     /// Inverse dynamics τ = Mθ·θ̈ + Cθ·θ̇ (3,), N·m.
@@ -182,38 +224,39 @@ impl PyModel {
     fn __repr__(&self) -> String {
         format!("Model(platform_leg={})", self.platform_leg)
     }
+}
 
-    /// For benches/python_overhead.py: the mean time, seconds, of the work of
-    /// `forward_dynamics` (Jacobians, reduced model, solve) done `n` times in Rust, without
-    /// the Python call; the difference to a call from Python is the binding's overhead.
-    fn _time_forward_dynamics(
-        &self,
-        q: &Bound<'_, PyAny>,
-        theta_dot: &Bound<'_, PyAny>,
-        tau: &Bound<'_, PyAny>,
-        n: usize,
-    ) -> PyResult<f64> {
-        let m = self.inner.manipulator();
-        let q = solved_config_arg(m, q, "q")?;
-        let theta_dot = vector::<3>(theta_dot, "theta_dot")?;
-        let tau = vector::<3>(tau, "tau")?;
-        let n = n.max(1);
-        let start = std::time::Instant::now();
-        for _ in 0..n {
-            let q = std::hint::black_box(q);
-            let closed =
-                rrr3_geometry::closure::loop_residual(m, &q) <= crate::geometry::CLOSED_TOL_M;
-            let kin = Kinematics::new(m, &q).map_err(errors::velocity)?;
-            let rates = kin.rates(m, &std::hint::black_box(theta_dot));
-            let acc = self
-                .inner
-                .reduced(&kin, &rates)
-                .forward(&std::hint::black_box(tau))
-                .map_err(errors::dynamics)?;
-            std::hint::black_box((acc, closed));
-        }
-        Ok(start.elapsed().as_secs_f64() / n as f64)
+/// For benches/python_overhead.py, not API: the mean time, seconds, of the work of
+/// `Model.forward_dynamics` (loop check, Jacobians, reduced model, solve) done `n` times in
+/// Rust, without the Python call; the difference to a call from Python is the binding's
+/// overhead.
+#[pyfunction]
+pub fn _bench_forward_dynamics(
+    model: &Bound<'_, PyModel>,
+    q: &Bound<'_, PyAny>,
+    theta_dot: &Bound<'_, PyAny>,
+    tau: &Bound<'_, PyAny>,
+    n: usize,
+) -> PyResult<f64> {
+    let model = &model.get().inner;
+    let m = model.manipulator();
+    let q = solved_config_arg(m, q, "q")?;
+    let theta_dot = vector::<3>(theta_dot, "theta_dot")?;
+    let tau = vector::<3>(tau, "tau")?;
+    let n = n.max(1);
+    let start = std::time::Instant::now();
+    for _ in 0..n {
+        let q = std::hint::black_box(q);
+        let closed = rrr3_geometry::closure::loop_residual(m, &q) <= crate::geometry::CLOSED_TOL_M;
+        let kin = Kinematics::new(m, &q).map_err(errors::velocity)?;
+        let rates = kin.rates(m, &std::hint::black_box(theta_dot));
+        let acc = model
+            .reduced(&kin, &rates)
+            .forward(&std::hint::black_box(tau))
+            .map_err(errors::dynamics)?;
+        std::hint::black_box((acc, closed));
     }
+    Ok(start.elapsed().as_secs_f64() / n as f64)
 }
 
 /// The reduced model at one state: Mθ (3×3) and Cθ·θ̇ (3,), with Mθ factored once.

@@ -148,7 +148,7 @@ fn message_of(e: impl std::fmt::Display) -> String {
 }
 
 /// The same exception with its message prefixed (the field attributes stay).
-fn with_prefix(err: PyErr, prefix: &str) -> PyErr {
+pub fn with_prefix(err: PyErr, prefix: &str) -> PyErr {
     Python::attach(|py| {
         let v = err.value(py);
         if let Ok(args) = v.getattr("args")

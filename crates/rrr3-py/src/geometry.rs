@@ -5,14 +5,14 @@ use nalgebra::Vector3;
 use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::{PyTuple, PyType};
+use pyo3::types::{PyDict, PyList, PyTuple, PyType};
 use rrr3_geometry::{
     BranchOptions, Configuration, Manipulator, Pose, PotentialScale, Trig, WorkingMode, closure,
 };
 use rrr3_velocity::{Kinematics, PointChain};
 
 use crate::convert::{array1, array2, vector};
-use crate::errors;
+use crate::{batch, errors};
 
 /// The mechanism: base pivots, platform, link lengths, masses and inertias.
 ///
@@ -302,39 +302,134 @@ fn mode_arg(mode: &str) -> PyResult<WorkingMode> {
 /// Inverse kinematics of ``pose = (x_m, y_m, alpha_rad)`` in working mode ``mode``
 /// (``"+-+"``, ``"+,-,+"``), closed form.
 ///
-/// Raises ``rrr3.UnreachableError`` (a ``ValueError``) naming the first leg out of reach.
+/// One pose (shape (3,)) gives a ``Configuration`` and raises ``rrr3.UnreachableError`` (a
+/// ``ValueError``) naming the first leg out of reach. An array of poses of shape (..., 3)
+/// gives a dict of arrays over the leading shape (...): ``theta`` (..., 3), ``phi``
+/// (..., 3), ``alpha`` (...), ``q`` (..., 7), ``s`` (...) (the singularity function S, as
+/// ``Configuration.s``) and ``reachable`` (...) (bool). Where a pose has no solution (out of
+/// reach, or not finite) ``reachable`` is False and its numbers are NaN; nothing is raised.
+/// Every reachable row equals the one-pose call bit for bit. The loop runs in Rust with the
+/// GIL released.
 #[pyfunction]
 #[pyo3(signature = (manipulator, pose, mode = "+-+"))]
-pub fn ik(
-    manipulator: &Bound<'_, PyManipulator>,
-    pose: &Bound<'_, PyAny>,
+pub fn ik<'py>(
+    manipulator: &Bound<'py, PyManipulator>,
+    pose: &Bound<'py, PyAny>,
     mode: &str,
-) -> PyResult<PyConfiguration> {
+) -> PyResult<Bound<'py, PyAny>> {
+    let py = pose.py();
+    let mode = mode_arg(mode)?;
+    let m = &manipulator.get().inner;
+    if batch::is_batch(pose)? {
+        let b = batch::broadcast(&[(pose, "pose", 3)])?.remove(0);
+        let out = batch::rows(py, b.len(), 8, |i, row| {
+            let [x_m, y_m, alpha_rad] = b.row::<3>(i);
+            let pose = Pose {
+                x_m,
+                y_m,
+                alpha_rad,
+            };
+            if let Ok(q) = rrr3_geometry::inverse_kinematics(m, &pose, mode) {
+                row[..7].copy_from_slice(q.q().as_slice());
+                row[7] = closure::singularity_s(&Trig::new(&q));
+            }
+            Ok::<(), ()>(())
+        })
+        .unwrap_or_default();
+        let n = b.len();
+        let col = |from: usize, to: usize| -> Vec<f64> {
+            out.chunks_exact(8)
+                .flat_map(|r| r[from..to].iter().copied())
+                .collect()
+        };
+        let d = PyDict::new(py);
+        d.set_item("theta", batch::shaped(py, col(0, 3), &b.lead, &[3])?)?;
+        d.set_item("phi", batch::shaped(py, col(3, 6), &b.lead, &[3])?)?;
+        d.set_item("alpha", batch::shaped(py, col(6, 7), &b.lead, &[])?)?;
+        d.set_item("q", batch::shaped(py, col(0, 7), &b.lead, &[7])?)?;
+        d.set_item("s", batch::shaped(py, col(7, 8), &b.lead, &[])?)?;
+        let reachable = (0..n).map(|i| !out[i * 8].is_nan()).collect();
+        d.set_item("reachable", batch::shaped_bool(py, reachable, &b.lead)?)?;
+        return Ok(d.into_any());
+    }
     let p = vector::<3>(pose, "pose")?;
     let pose = Pose {
         x_m: p[0],
         y_m: p[1],
         alpha_rad: p[2],
     };
-    let q = rrr3_geometry::inverse_kinematics(&manipulator.get().inner, &pose, mode_arg(mode)?)
-        .map_err(errors::geometry)?;
-    Ok(PyConfiguration { q })
+    let q = rrr3_geometry::inverse_kinematics(m, &pose, mode).map_err(errors::geometry)?;
+    Ok(Bound::new(py, PyConfiguration { q })?.into_any())
 }
 
 /// Forward kinematics: every real assembly mode for active angles ``theta``, sorted by α
 /// (from the degree-6 polynomial, each root polished by Newton).
+///
+/// One θ (shape (3,)) gives a list of ``Configuration``. An array of shape (..., 3) gives
+/// nested lists over the leading shape (as ``numpy.ndarray.tolist`` nests them), one list
+/// of configurations per θ, each equal to the one-θ call; a θ with a NaN (an unreachable
+/// row of a batched ``ik``) has the empty list. The loop runs in Rust with the GIL
+/// released; an error of one θ is raised with its index.
 #[pyfunction]
-pub fn fk_all(
-    manipulator: &Bound<'_, PyManipulator>,
-    theta: &Bound<'_, PyAny>,
-) -> PyResult<Vec<PyConfiguration>> {
+pub fn fk_all<'py>(
+    manipulator: &Bound<'py, PyManipulator>,
+    theta: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let py = theta.py();
+    let m = &manipulator.get().inner;
+    if batch::is_batch(theta)? {
+        let b = batch::broadcast(&[(theta, "theta", 3)])?.remove(0);
+        let sols: Vec<Result<Vec<Configuration>, rrr3_geometry::GeometryError>> = py.detach(|| {
+            (0..b.len())
+                .map(|i| {
+                    let t = Vector3::from(b.row::<3>(i));
+                    if t.iter().any(|v| v.is_nan()) {
+                        return Ok(Vec::new());
+                    }
+                    rrr3_geometry::forward_kinematics_all(m, &t)
+                        .map(|(s, _)| s.into_iter().map(|s| s.config).collect())
+                })
+                .collect()
+        });
+        let mut lists = Vec::with_capacity(sols.len());
+        for (i, r) in sols.into_iter().enumerate() {
+            let qs = r.map_err(|e| batch::at_row(errors::geometry(e), "theta", &b.lead, i))?;
+            let items = qs
+                .into_iter()
+                .map(|q| Bound::new(py, PyConfiguration { q }))
+                .collect::<PyResult<Vec<_>>>()?;
+            lists.push(PyList::new(py, items)?.into_any());
+        }
+        return nest(py, lists, &b.lead);
+    }
     let theta = vector::<3>(theta, "theta")?;
-    let (sols, _) = rrr3_geometry::forward_kinematics_all(&manipulator.get().inner, &theta)
-        .map_err(errors::geometry)?;
-    Ok(sols
+    let (sols, _) = rrr3_geometry::forward_kinematics_all(m, &theta).map_err(errors::geometry)?;
+    let items = sols
         .into_iter()
-        .map(|s| PyConfiguration { q: s.config })
-        .collect())
+        .map(|s| Bound::new(py, PyConfiguration { q: s.config }))
+        .collect::<PyResult<Vec<_>>>()?;
+    Ok(PyList::new(py, items)?.into_any())
+}
+
+/// `items` (in C order over `lead`) as nested lists of shape `lead`.
+fn nest<'py>(
+    py: Python<'py>,
+    items: Vec<Bound<'py, PyAny>>,
+    lead: &[usize],
+) -> PyResult<Bound<'py, PyAny>> {
+    match lead {
+        [] | [_] => Ok(PyList::new(py, items)?.into_any()),
+        [n, rest @ ..] => {
+            let chunk: usize = rest.iter().product();
+            let mut it = items.into_iter();
+            let mut outer = Vec::with_capacity(*n);
+            for _ in 0..*n {
+                let part: Vec<_> = it.by_ref().take(chunk).collect();
+                outer.push(nest(py, part, rest)?);
+            }
+            Ok(PyList::new(py, outer)?.into_any())
+        }
+    }
 }
 
 /// Branch-following forward kinematics: from the solved configuration ``start``, the
@@ -377,69 +472,194 @@ fn kinematics(
     Ok((m, kin))
 }
 
+/// Why one row of a batch has no result, where the one-point call raises: the row is not a
+/// closed configuration (bad input: the batch raises), or the layers refused it.
+pub enum RowError {
+    /// max|η(q)| of a finite q above [`CLOSED_TOL_M`], metres.
+    Open(f64),
+    /// The velocity layer's refusal.
+    Velocity(rrr3_velocity::VelocityError),
+    /// The dynamics layer's refusal.
+    Dynamics(rrr3_dynamics::DynamicsError),
+}
+
+impl RowError {
+    /// The exception for row `row` of the batch argument `what` of leading shape `lead`.
+    pub fn into_py(self, what: &str, lead: &[usize], row: usize) -> PyErr {
+        let err = match self {
+            RowError::Open(r) => PyValueError::new_err(format!(
+                "the configuration does not close the loop (max|η| = {r:.3e} m > {CLOSED_TOL_M:.0e} m); take it from ik, fk_all or follow_branch"
+            )),
+            RowError::Velocity(e) => errors::velocity(e),
+            RowError::Dynamics(e) => errors::dynamics(e),
+        };
+        batch::at_row(err, what, lead, row)
+    }
+}
+
+/// Row `q` of a batch as a solved configuration: `None` where it has a non-finite entry (a
+/// NaN row of a batched ``ik``: its result stays NaN), an error where it does not close the
+/// loop (as the one-point call's check).
+pub fn solved_row(m: &Manipulator, q: [f64; 7]) -> Result<Option<Configuration>, RowError> {
+    if !q.iter().all(|v| v.is_finite()) {
+        return Ok(None);
+    }
+    let q = Configuration::from_q(&nalgebra::SVector::<f64, 7>::from(q));
+    let r = closure::loop_residual(m, &q);
+    if !(r <= CLOSED_TOL_M) {
+        return Err(RowError::Open(r));
+    }
+    Ok(Some(q))
+}
+
+/// A velocity-layer point call over a batch of q (..., 7): `f` writes the `k` numbers of one
+/// row, which get the trailing shape `tail`. A row stays NaN where q has a non-finite entry
+/// or Jηφ is singular (where the one-point call raises ``SingularError``).
+fn kin_batch<'py>(
+    manipulator: &Bound<'py, PyManipulator>,
+    q: &Bound<'py, PyAny>,
+    tail: &[usize],
+    f: impl Fn(&Manipulator, &Kinematics, &mut [f64]) + Send + Sync,
+) -> PyResult<Bound<'py, PyAny>> {
+    let py = q.py();
+    let m = &manipulator.get().inner;
+    let b = batch::broadcast(&[(q, "q", 7)])?.remove(0);
+    let k: usize = tail.iter().product();
+    let out = batch::rows(py, b.len(), k, |i, row| {
+        let Some(q) = solved_row(m, b.row::<7>(i))? else {
+            return Ok(());
+        };
+        match Kinematics::new(m, &q) {
+            Ok(kin) => f(m, &kin, row),
+            Err(rrr3_velocity::VelocityError::Singular { .. }) => {}
+            Err(e) => return Err(RowError::Velocity(e)),
+        }
+        Ok(())
+    })
+    .map_err(|(i, e)| e.into_py("q", &b.lead, i))?;
+    Ok(batch::shaped(py, out, &b.lead, tail)?.into_any())
+}
+
+/// The entries of a fixed-size matrix into `row`, in C order.
+fn put<const R: usize, const C: usize>(row: &mut [f64], a: &nalgebra::SMatrix<f64, R, C>) {
+    for i in 0..R {
+        for j in 0..C {
+            row[i * C + j] = a[(i, j)];
+        }
+    }
+}
+
 /// ``Jφθ = −Jηφ⁻¹·Jηθ`` (4×3, eq. 12): rates of (φ1, φ2, φ3, α) per active rate.
+///
+/// ``q`` is one configuration (a ``Configuration`` or a 7-vector; raises ``SingularError``
+/// for |S| < 1e-10) or an array of them (..., 7), which gives (..., 4, 3), NaN where a row
+/// is singular or has a NaN; a finite row that does not close the loop raises
+/// ``ValueError`` with its index. The same holds for every Jacobian below.
 #[pyfunction]
 pub fn j_phi_theta<'py>(
     manipulator: &Bound<'py, PyManipulator>,
     q: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
+) -> PyResult<Bound<'py, PyAny>> {
+    if batch::is_batch(q)? {
+        return kin_batch(manipulator, q, &[4, 3], |_, kin, row| {
+            put(row, kin.j_phi_theta())
+        });
+    }
     let (_, kin) = kinematics(manipulator, q)?;
-    Ok(array2(q.py(), kin.j_phi_theta()))
+    Ok(array2(q.py(), kin.j_phi_theta()).into_any())
 }
 
-/// ``Jqθ = [I; Jφθ]`` (7×3, eq. 13): q̇ = Jqθ·θ̇.
+/// ``Jqθ = [I; Jφθ]`` (7×3, eq. 13): q̇ = Jqθ·θ̇. A batch (..., 7) gives (..., 7, 3).
 #[pyfunction]
 pub fn j_q_theta<'py>(
     manipulator: &Bound<'py, PyManipulator>,
     q: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
+) -> PyResult<Bound<'py, PyAny>> {
+    if batch::is_batch(q)? {
+        return kin_batch(manipulator, q, &[7, 3], |_, kin, row| {
+            put(row, &kin.j_q_theta())
+        });
+    }
     let (_, kin) = kinematics(manipulator, q)?;
-    Ok(array2(q.py(), &kin.j_q_theta()))
+    Ok(array2(q.py(), &kin.j_q_theta()).into_any())
 }
 
-/// ``J1 = ∂r1/∂θ`` (2×3, eq. 29): the platform centroid's velocity per active rate.
+fn j1_of(m: &Manipulator, kin: &Kinematics) -> nalgebra::Matrix2x3<f64> {
+    let rates = kin.rates(m, &Vector3::zeros());
+    kin.point_task(&PointChain::centroid(m), &rates).0
+}
+
+/// ``J1 = ∂r1/∂θ`` (2×3, eq. 29): the platform centroid's velocity per active rate. A batch
+/// (..., 7) gives (..., 2, 3).
 #[pyfunction]
 pub fn j1<'py>(
     manipulator: &Bound<'py, PyManipulator>,
     q: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
+) -> PyResult<Bound<'py, PyAny>> {
+    if batch::is_batch(q)? {
+        return kin_batch(manipulator, q, &[2, 3], |m, kin, row| {
+            put(row, &j1_of(m, kin))
+        });
+    }
     let (m, kin) = kinematics(manipulator, q)?;
-    let rates = kin.rates(&m, &Vector3::zeros());
-    let (j1, _) = kin.point_task(&PointChain::centroid(&m), &rates);
-    Ok(array2(q.py(), &j1))
+    Ok(array2(q.py(), &j1_of(&m, &kin)).into_any())
 }
 
 /// ``∂P/∂θ`` (3,), the gradient of the potential P (``"det"``: P = |det Jηφ|, the preset;
-/// ``"s"``: P = |S|, eq. 38 as printed) with respect to θ.
+/// ``"s"``: P = |S|, eq. 38 as printed) with respect to θ. A batch (..., 7) gives (..., 3).
 #[pyfunction]
 #[pyo3(signature = (manipulator, q, potential = "det"))]
 pub fn dp_dtheta<'py>(
     manipulator: &Bound<'py, PyManipulator>,
     q: &Bound<'py, PyAny>,
     potential: &str,
-) -> PyResult<Bound<'py, PyArray1<f64>>> {
+) -> PyResult<Bound<'py, PyAny>> {
     let scale = potential_arg(potential)?;
+    if batch::is_batch(q)? {
+        return kin_batch(manipulator, q, &[3], |m, kin, row| {
+            row.copy_from_slice(kin.dp_dtheta(m, scale).as_slice())
+        });
+    }
     let (m, kin) = kinematics(manipulator, q)?;
-    Ok(array1(q.py(), kin.dp_dtheta(&m, scale).as_slice()))
+    Ok(array1(q.py(), kin.dp_dtheta(&m, scale).as_slice()).into_any())
 }
 
-/// ``∂S/∂θ`` (3,), the gradient of the singularity function with respect to θ.
+/// ``∂S/∂θ`` (3,), the gradient of the singularity function with respect to θ. A batch
+/// (..., 7) gives (..., 3).
 #[pyfunction]
 pub fn ds_dtheta<'py>(
     manipulator: &Bound<'py, PyManipulator>,
     q: &Bound<'py, PyAny>,
-) -> PyResult<Bound<'py, PyArray1<f64>>> {
+) -> PyResult<Bound<'py, PyAny>> {
+    if batch::is_batch(q)? {
+        return kin_batch(manipulator, q, &[3], |_, kin, row| {
+            row.copy_from_slice(kin.ds_dtheta().as_slice())
+        });
+    }
     let (_, kin) = kinematics(manipulator, q)?;
-    Ok(array1(q.py(), kin.ds_dtheta().as_slice()))
+    Ok(array1(q.py(), kin.ds_dtheta().as_slice()).into_any())
 }
 
-/// ``det Jηφ`` (= −a·r1·r2·r3·S, eq. 36).
+/// ``det Jηφ`` (= −a·r1·r2·r3·S, eq. 36), of any q (solved or not). A batch (..., 7) gives
+/// an array (...) (NaN where q has a NaN).
 #[pyfunction]
-pub fn det_j_eta_phi(
-    manipulator: &Bound<'_, PyManipulator>,
-    q: &Bound<'_, PyAny>,
-) -> PyResult<f64> {
+pub fn det_j_eta_phi<'py>(
+    manipulator: &Bound<'py, PyManipulator>,
+    q: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let py = q.py();
     let m = &manipulator.get().inner;
+    let det = |q: &Configuration| closure::j_eta_phi(m, &Trig::new(q)).determinant();
+    if batch::is_batch(q)? {
+        let b = batch::broadcast(&[(q, "q", 7)])?.remove(0);
+        let out = batch::rows(py, b.len(), 1, |i, row| {
+            let q = Configuration::from_q(&nalgebra::SVector::<f64, 7>::from(b.row::<7>(i)));
+            row[0] = det(&q);
+            Ok::<(), ()>(())
+        })
+        .unwrap_or_default();
+        return Ok(batch::shaped(py, out, &b.lead, &[])?.into_any());
+    }
     let q = config_arg(q, "q")?;
-    Ok(closure::j_eta_phi(m, &Trig::new(&q)).determinant())
+    Ok(det(&q).into_pyobject(py)?.into_any())
 }

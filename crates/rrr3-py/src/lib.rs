@@ -11,6 +11,7 @@
 //! It knows nothing of plotting: figures are matplotlib's business in Python.
 
 mod analysis;
+mod batch;
 mod convert;
 mod design;
 mod dynamics;
@@ -39,6 +40,7 @@ fn _rrr3(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(geometry::dp_dtheta, m)?)?;
     m.add_function(wrap_pyfunction!(geometry::ds_dtheta, m)?)?;
     m.add_function(wrap_pyfunction!(geometry::det_j_eta_phi, m)?)?;
+    m.add_function(wrap_pyfunction!(dynamics::_bench_forward_dynamics, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::corridor, m)?)?;
     m.add_function(wrap_pyfunction!(analysis::s_map, m)?)?;
     m.add_function(wrap_pyfunction!(design::_design, m)?)?;

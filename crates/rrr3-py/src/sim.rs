@@ -18,7 +18,7 @@ use crate::geometry::PyManipulator;
 /// A scenario: the mechanism, working mode, path, controller and gains, integrator, control
 /// rate and duration, as in a scenario TOML file (``rrr3 init`` writes a commented one).
 ///
-/// Make one with ``Scenario.paper()`` or ``Scenario.from_toml(text_or_path)``; change it with
+/// Make one with ``Scenario.paper()`` or ``Scenario.from_toml(text)`` or ``Scenario.from_file(path)``; change it with
 /// ``set``; run it with ``run``.
 #[pyclass(name = "Scenario", module = "rrr3")]
 #[derive(Clone)]
@@ -41,40 +41,50 @@ impl PyScenario {
         }
     }
 
-    /// A scenario from TOML text, or from a file given as a ``pathlib.Path`` (or a string
-    /// that names an existing file and holds no newline). Omitted keys take the paper's
-    /// values; an unknown key, a wrong type or an out-of-range value raises
-    /// ``rrr3.ScenarioError`` (a ``ValueError``) naming the key.
+    /// A scenario from TOML text (a ``str``). Omitted keys take the paper's values; an
+    /// unknown key, a wrong type or an out-of-range value raises ``rrr3.ScenarioError`` (a
+    /// ``ValueError``) naming the key. Relative file names in it (a CSV path) are resolved
+    /// against the current directory. A path object raises ``TypeError``: a file is read by
+    /// ``Scenario.from_file(path)``; a string is always text, never guessed to be a path.
     #[staticmethod]
-    fn from_toml(text_or_path: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let path: Option<PathBuf> = if let Ok(s) = text_or_path.cast::<PyString>() {
-            let s = s.to_cow()?;
-            let p = Path::new(s.as_ref());
-            (!s.contains('\n') && !s.trim().is_empty() && p.is_file()).then(|| p.to_path_buf())
-        } else if text_or_path.hasattr("__fspath__")? {
-            Some(text_or_path.extract::<PathBuf>()?)
-        } else {
-            return Err(PyTypeError::new_err(
-                "from_toml: expected TOML text (str) or a path (str or os.PathLike)",
-            ));
+    fn from_toml(text: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let Ok(text) = text.cast::<PyString>() else {
+            let what = if text.hasattr("__fspath__")? {
+                "a path; read a file with Scenario.from_file(path)".to_string()
+            } else {
+                format!("a {}", text.get_type().name()?)
+            };
+            return Err(PyTypeError::new_err(format!(
+                "from_toml: expected TOML text (str), got {what}"
+            )));
         };
-        match path {
-            Some(p) => {
-                let inner = Scenario::from_file(&p).map_err(errors::sim)?;
-                let base_dir = p
-                    .parent()
-                    .filter(|d| !d.as_os_str().is_empty())
-                    .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
-                Ok(Self { inner, base_dir })
-            }
-            None => {
-                let text: String = text_or_path.extract()?;
-                Ok(Self {
-                    inner: Scenario::from_toml(&text).map_err(errors::sim)?,
-                    base_dir: PathBuf::from("."),
-                })
-            }
-        }
+        Ok(Self {
+            inner: Scenario::from_toml(&text.to_cow()?).map_err(errors::sim)?,
+            base_dir: PathBuf::from("."),
+        })
+    }
+
+    /// A scenario from the TOML file at ``path`` (a ``str`` or ``os.PathLike``); relative
+    /// file names in it are resolved against the file's directory. Raises
+    /// ``FileNotFoundError`` (or ``OSError``) when it cannot be read, and
+    /// ``rrr3.ScenarioError`` naming a bad key, as ``from_toml``.
+    #[staticmethod]
+    fn from_file(path: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let p: PathBuf = path.extract().map_err(|_| {
+            PyTypeError::new_err(format!(
+                "from_file: expected a path (str or os.PathLike), got a {}",
+                path.get_type()
+                    .name()
+                    .map(|n| n.to_string())
+                    .unwrap_or_else(|_| "an object".into())
+            ))
+        })?;
+        let inner = Scenario::from_file(&p).map_err(errors::sim)?;
+        let base_dir = p
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
+        Ok(Self { inner, base_dir })
     }
 
     /// Sets the dotted key ``key`` (``"controller.k_nm"``, ``"run.duration_s"``,

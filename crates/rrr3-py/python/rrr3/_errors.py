@@ -126,3 +126,4 @@ class BranchJumpError(Rrr3Error):
     modes_before: str
     modes_after: str
     correction_rad: float
+    kind: str
