@@ -69,14 +69,15 @@ pub fn is_batch(obj: &Bound<'_, PyAny>) -> PyResult<bool> {
         return Ok(a.ndim() >= 2);
     }
     if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
-        // a flat sequence of numbers is one point; nested sequences are a batch
+        // a flat sequence is one point; a sequence of sequences or arrays is a batch (and
+        // its conversion names the argument if it does not hold numbers)
         return match obj.try_iter()?.next() {
             None => Ok(false),
             Some(first) => {
                 let first = first?;
-                Ok(!(first.is_instance_of::<pyo3::types::PyFloat>()
-                    || first.is_instance_of::<pyo3::types::PyInt>())
-                    && as_array(obj, "").map(|a| a.ndim() >= 2).unwrap_or(false))
+                Ok(first.is_instance_of::<PyList>()
+                    || first.is_instance_of::<PyTuple>()
+                    || first.cast::<numpy::PyUntypedArray>().is_ok())
             }
         };
     }
