@@ -9,6 +9,9 @@ package converts arguments and results, and releases the GIL around runs and swe
 >>> q = rrr3.ik(m, (0.23, 0.20, 0.0), "+-+")
 >>> round(q.s, 6) != 0.0
 True
+>>> batch = rrr3.ik(m, [[0.23, 0.20, 0.0], [2.0, 0.0, 0.0]])   # poses (..., 3): arrays
+>>> batch["reachable"].tolist(), batch["q"].shape
+([True, False], (2, 7))
 >>> result = rrr3.Scenario.paper().run()          # the paper's section-5 run, 2.5 s
 >>> result.status, float(result["alpha_rad"].min()) < -1.0
 ('completed', True)
@@ -48,12 +51,14 @@ from ._rrr3 import (
     s_map,
 )
 from ._design import design
+from ._types import IkBatch
 from ._sweep import sweep
 
 __all__ = [
     "CSV_COLUMNS",
     "BranchJumpError",
     "Configuration",
+    "IkBatch",
     "Manipulator",
     "Model",
     "Multipliers",

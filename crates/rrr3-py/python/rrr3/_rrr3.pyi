@@ -1,5 +1,14 @@
 """Type stubs of the extension module ``rrr3._rrr3`` (re-exported by ``rrr3``).
 
+The point calls (``ik``, ``fk_all``, the Jacobians, ``det_j_eta_phi``,
+``Model.forward_dynamics``) take one point (shape (3,) or (7,), or a ``Configuration``) or an
+array of them of shape (..., 3) / (..., 7) with two or more dimensions; a batch returns the
+leading shape (...) prepended to each result, NaN (and ``reachable`` False for ``ik``) where
+the one-point call would raise ``UnreachableError`` or ``SingularError`` or gets a NaN, and
+equals the one-point calls bit for bit elsewhere. Where one point and a batch return
+different types, the overloads say so; a NumPy array whose dimension the type checker cannot
+see gets the union.
+
 Array arguments accept a float64 numpy array of any strides, a list or tuple of numbers, or
 anything ``numpy.asarray(x, dtype=float64)`` turns into the right shape; array results are
 fresh float64 C-contiguous numpy arrays. Angles are radians, lengths metres, SI units.
@@ -8,16 +17,25 @@ fresh float64 C-contiguous numpy arrays. Angles are radians, lengths metres, SI 
 from __future__ import annotations
 
 import os
-from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence, Tuple, Union
+from typing import (Any, Callable, Dict, Iterator, List, Optional, Sequence, Tuple, Union,
+                    overload)
 
 import numpy as np
 import numpy.typing as npt
+
+from rrr3._types import IkBatch
 
 ArrayLike = Union[npt.ArrayLike, Sequence[float]]
 #: A configuration argument: a solved ``Configuration`` or the 7-vector q.
 QLike = Union["Configuration", ArrayLike]
 Float1 = npt.NDArray[np.float64]
 Float2 = npt.NDArray[np.float64]
+#: An array of any shape (a batch's leading shape (...) with the result's trailing one).
+FloatN = npt.NDArray[np.float64]
+#: One point: a flat sequence of numbers (a 1-D array is typed as an ``ArrayLike`` below).
+Point = Sequence[float]
+#: A batch: an array of shape (..., k) of two or more dimensions, or nested sequences.
+Points = Union[npt.NDArray[np.float64], Sequence[Sequence[float]], Sequence[npt.ArrayLike]]
 
 CSV_COLUMNS: List[str]
 """The columns of ``timeseries.csv`` (and of ``RunResult``), in order."""
@@ -104,34 +122,64 @@ class Configuration:
     def loop_residual(self, manipulator: Manipulator) -> float:
         """max|η(q)|, metres."""
 
-def ik(manipulator: Manipulator, pose: ArrayLike, mode: str = "+-+") -> Configuration:
+@overload
+def ik(manipulator: Manipulator, pose: Point, mode: str = "+-+") -> Configuration: ...
+@overload
+def ik(manipulator: Manipulator, pose: Sequence[Sequence[float]], mode: str = "+-+") -> IkBatch: ...
+@overload
+def ik(manipulator: Manipulator, pose: ArrayLike,
+       mode: str = "+-+") -> Union[Configuration, IkBatch]:
     """Inverse kinematics of ``pose = (x_m, y_m, alpha_rad)`` in working mode ``mode``
-    (closed form). Raises ``UnreachableError`` naming the first leg out of reach."""
+    (closed form).
 
-def fk_all(manipulator: Manipulator, theta: ArrayLike) -> List[Configuration]:
-    """Every real assembly mode for active angles ``theta``, sorted by α."""
+    One pose (shape (3,)) gives a ``Configuration``, or raises ``UnreachableError`` naming
+    the first leg out of reach. Poses of shape (..., 3) give an ``IkBatch`` dict of arrays
+    over the leading shape: ``theta`` (..., 3), ``phi`` (..., 3), ``alpha`` (...), ``q``
+    (..., 7), ``s`` (...) and ``reachable`` (...) (bool); an unreachable or non-finite pose
+    is NaN with ``reachable`` False, never an exception. The loop runs in Rust with the GIL
+    released."""
 
+@overload
+def fk_all(manipulator: Manipulator, theta: Point) -> List[Configuration]: ...
+@overload
+def fk_all(manipulator: Manipulator, theta: Sequence[Sequence[float]]) -> List[Any]: ...
+@overload
+def fk_all(manipulator: Manipulator,
+           theta: ArrayLike) -> Union[List[Configuration], List[Any]]:
+    """Every real assembly mode for active angles ``theta``, sorted by α. θ of shape
+    (..., 3) gives nested lists over the leading shape (as ``ndarray.tolist`` nests them),
+    one ``List[Configuration]`` per θ; a θ with a NaN has the empty list."""
 def follow_branch(manipulator: Manipulator, start: QLike, theta: ArrayLike) -> Configuration:
     """Branch-following FK from the solved ``start`` to active angles ``theta``. Raises
     ``SingularError``, ``BranchJumpError`` or ``NotConvergedError``."""
 
-def j_phi_theta(manipulator: Manipulator, q: QLike) -> Float2:
-    """Jφθ = −Jηφ⁻¹·Jηθ (4×3, eq. 12). Raises ``SingularError`` for |S| < 1e-10."""
+#: Every Jacobian below takes one q (``Configuration`` or 7-vector: the result's shape is
+#: given) or q of shape (..., 7) (the leading shape is prepended; NaN where a row has a NaN
+#: or is singular; a finite row that does not close the loop raises ``ValueError`` with its
+#: index).
+def j_phi_theta(manipulator: Manipulator, q: Union[QLike, Points]) -> FloatN:
+    """Jφθ = −Jηφ⁻¹·Jηθ (4×3, eq. 12). Raises ``SingularError`` for |S| < 1e-10 (one q)."""
 
-def j_q_theta(manipulator: Manipulator, q: QLike) -> Float2:
+def j_q_theta(manipulator: Manipulator, q: Union[QLike, Points]) -> FloatN:
     """Jqθ = [I; Jφθ] (7×3, eq. 13): q̇ = Jqθ·θ̇."""
 
-def j1(manipulator: Manipulator, q: QLike) -> Float2:
+def j1(manipulator: Manipulator, q: Union[QLike, Points]) -> FloatN:
     """J1 = ∂r1/∂θ (2×3, eq. 29): the platform centroid's velocity per active rate."""
 
-def dp_dtheta(manipulator: Manipulator, q: QLike, potential: str = "det") -> Float1:
+def dp_dtheta(manipulator: Manipulator, q: Union[QLike, Points],
+              potential: str = "det") -> FloatN:
     """∂P/∂θ (3,) of the potential (``"det"``: P = |det Jηφ|; ``"s"``: P = |S|)."""
 
-def ds_dtheta(manipulator: Manipulator, q: QLike) -> Float1:
+def ds_dtheta(manipulator: Manipulator, q: Union[QLike, Points]) -> FloatN:
     """∂S/∂θ (3,)."""
 
-def det_j_eta_phi(manipulator: Manipulator, q: QLike) -> float:
-    """det Jηφ (= −a·r1·r2·r3·S, eq. 36)."""
+@overload
+def det_j_eta_phi(manipulator: Manipulator, q: Union[Configuration, Point]) -> float: ...
+@overload
+def det_j_eta_phi(manipulator: Manipulator, q: Sequence[Sequence[float]]) -> FloatN: ...
+@overload
+def det_j_eta_phi(manipulator: Manipulator, q: ArrayLike) -> Union[float, FloatN]:
+    """det Jηφ (= −a·r1·r2·r3·S, eq. 36) of any q; q of shape (..., 7) gives (...)."""
 
 class Reduced:
     """The reduced model Mθ·θ̈ + Cθ·θ̇ = τ at one state (eq. 26); unpacks as
@@ -193,8 +241,11 @@ class Model:
         """C(q, q̇)·q̇ (7,)."""
     def reduced(self, q: QLike, theta_dot: ArrayLike) -> Reduced:
         """Mθ and Cθ·θ̇ at (q, θ̇) (eq. 26)."""
-    def forward_dynamics(self, q: QLike, theta_dot: ArrayLike, tau: ArrayLike) -> Float1:
-        """θ̈ = Mθ⁻¹·(τ − Cθ·θ̇) (3,). Raises ``SingularError`` near S = 0."""
+    def forward_dynamics(self, q: Union[QLike, Points], theta_dot: ArrayLike,
+                         tau: ArrayLike) -> FloatN:
+        """θ̈ = Mθ⁻¹·(τ − Cθ·θ̇) (3,). Raises ``SingularError`` near S = 0. Batches: q
+        (..., 7), θ̇ (..., 3), τ (..., 3) broadcast by numpy's rule to θ̈ (..., 3), NaN where
+        a row is singular or has a non-finite input."""
     def inverse_dynamics(self, q: QLike, theta_dot: ArrayLike,
                          theta_ddot: ArrayLike) -> Float1:
         """τ = Mθ·θ̈ + Cθ·θ̇ (3,)."""
@@ -244,9 +295,13 @@ class Scenario:
     def paper() -> Scenario:
         """The paper's section-5 scenario."""
     @staticmethod
-    def from_toml(text_or_path: Union[str, os.PathLike]) -> Scenario:
-        """From TOML text, or a file (a path object, or a string naming an existing file).
-        Raises ``ScenarioError`` naming a bad key."""
+    def from_toml(text: str) -> Scenario:
+        """From TOML text (a str, never taken for a path; a path object raises
+        ``TypeError`` pointing to ``from_file``). Raises ``ScenarioError`` naming a bad key."""
+    @staticmethod
+    def from_file(path: Union[str, os.PathLike]) -> Scenario:
+        """From the TOML file at ``path``; relative files in it resolve against its
+        directory. Raises ``FileNotFoundError`` or ``ScenarioError`` naming a bad key."""
     def set(self, key: str, value: Any) -> None:
         """Set a dotted key (``"controller.k_nm"``) through the file's parser and checks;
         ``None`` removes it. Raises ``ScenarioError`` (a ``ValueError``) naming the key;
@@ -269,6 +324,11 @@ class Scenario:
 def _sweep(scenario: Scenario, axes: Sequence[Tuple[str, Sequence[Any]]],
            shard_index: int = 0, shard_count: int = 1,
            threads: int = 0) -> List[Dict[str, Any]]: ...
+
+def _bench_forward_dynamics(model: Model, q: QLike, theta_dot: ArrayLike, tau: ArrayLike,
+                            n: int) -> float:
+    """For benches/python_overhead.py: the mean time, seconds, of forward_dynamics' work in
+    a Rust loop of n."""
 
 def _grid_len(axes: Sequence[Tuple[str, Sequence[Any]]]) -> int: ...
 
