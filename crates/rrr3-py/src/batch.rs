@@ -174,42 +174,38 @@ pub fn index_text(lead: &[usize], mut flat: usize) -> String {
     )
 }
 
-/// Runs `f(i, out_row)` for every row `i` of `n`, with the GIL released, into a buffer of
-/// `n * k` NaNs (a row `f` leaves alone stays NaN). The first error stops the loop and comes
-/// back with its row.
-pub fn rows<E: Send>(
-    py: Python<'_>,
-    n: usize,
-    k: usize,
-    f: impl Fn(usize, &mut [f64]) -> Result<(), E> + Send + Sync,
-) -> Result<Vec<f64>, (usize, E)> {
-    py.detach(|| {
-        let mut out = vec![f64::NAN; n * k];
-        for (i, row) in out.chunks_exact_mut(k.max(1)).enumerate().take(n) {
-            f(i, row).map_err(|e| (i, e))?;
-        }
-        Ok(out)
-    })
-}
-
-/// A float64 array of shape `lead + tail` from `data`.
-pub fn shaped<'py>(
+/// A fresh float64 array of shape `lead + tail` (zeros), for [`fill`] to write into.
+pub fn new_array<'py>(
     py: Python<'py>,
-    data: Vec<f64>,
     lead: &[usize],
     tail: &[usize],
-) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+) -> Bound<'py, PyArrayDyn<f64>> {
     let shape: Vec<usize> = lead.iter().chain(tail).copied().collect();
-    PyArray1::from_vec(py, data).reshape(shape)
+    PyArrayDyn::<f64>::zeros(py, shape, false)
 }
 
-/// A bool array of shape `lead` from `data`.
-pub fn shaped_bool<'py>(
-    py: Python<'py>,
-    data: Vec<bool>,
-    lead: &[usize],
-) -> PyResult<Bound<'py, PyArrayDyn<bool>>> {
-    PyArray1::from_vec(py, data).reshape(lead.to_vec())
+/// Runs `f(i, row)` for every row `i` of `out` (rows of `k` numbers), with the GIL released;
+/// each row is NaN before `f` sees it, so a row `f` leaves alone stays NaN. The first error
+/// stops the loop and comes back with its row. `out` is a fresh array's buffer, written in
+/// place (no second copy of a large result).
+pub fn fill<E: Send>(
+    py: Python<'_>,
+    out: &Bound<'_, PyArrayDyn<f64>>,
+    k: usize,
+    f: impl Fn(usize, &mut [f64]) -> Result<(), E> + Send + Sync,
+) -> PyResult<Result<(), (usize, E)>> {
+    let mut rw = out.try_readwrite()?;
+    let buf = rw.as_slice_mut()?;
+    Ok(py.detach(|| {
+        if k == 0 {
+            return Ok(());
+        }
+        for (i, row) in buf.chunks_exact_mut(k).enumerate() {
+            row.fill(f64::NAN);
+            f(i, row).map_err(|e| (i, e))?;
+        }
+        Ok(())
+    }))
 }
 
 /// `err` with its message prefixed by `what` and the row's index, its type and fields kept.

@@ -142,7 +142,8 @@ impl PyModel {
             let (b_tau, b_td, b_q) = (bs.pop().unwrap(), bs.pop().unwrap(), bs.pop().unwrap());
             let m = self.inner.manipulator();
             let model = &self.inner;
-            let out = batch::rows(py, b_q.len(), 3, |i, row| {
+            let out = batch::new_array(py, &b_q.lead, &[3]);
+            batch::fill(py, &out, 3, |i, row| {
                 let (td, tau) = (
                     Vector3::from(b_td.row::<3>(i)),
                     Vector3::from(b_tau.row::<3>(i)),
@@ -165,9 +166,9 @@ impl PyModel {
                     Err(e) => return Err(RowError::Dynamics(e)),
                 }
                 Ok(())
-            })
+            })?
             .map_err(|(i, e)| e.into_py("q", &b_q.lead, i))?;
-            return Ok(batch::shaped(py, out, &b_q.lead, &[3])?.into_any());
+            return Ok(out.into_any());
         }
         let tau = vector::<3>(tau, "tau")?;
         let (kin, rates) = self.state(q, theta_dot)?;

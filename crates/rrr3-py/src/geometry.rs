@@ -2,7 +2,7 @@
 //! Jacobians as numpy arrays.
 
 use nalgebra::Vector3;
-use numpy::{PyArray1, PyArray2};
+use numpy::{PyArray1, PyArray2, PyArrayDyn, PyArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple, PyType};
@@ -322,34 +322,49 @@ pub fn ik<'py>(
     let m = &manipulator.get().inner;
     if batch::is_batch(pose)? {
         let b = batch::broadcast(&[(pose, "pose", 3)])?.remove(0);
-        let out = batch::rows(py, b.len(), 8, |i, row| {
-            let [x_m, y_m, alpha_rad] = b.row::<3>(i);
-            let pose = Pose {
-                x_m,
-                y_m,
-                alpha_rad,
-            };
-            if let Ok(q) = rrr3_geometry::inverse_kinematics(m, &pose, mode) {
-                row[..7].copy_from_slice(q.q().as_slice());
-                row[7] = closure::singularity_s(&Trig::new(&q));
-            }
-            Ok::<(), ()>(())
-        })
-        .unwrap_or_default();
-        let n = b.len();
-        let col = |from: usize, to: usize| -> Vec<f64> {
-            out.chunks_exact(8)
-                .flat_map(|r| r[from..to].iter().copied())
-                .collect()
-        };
+        let lead = &b.lead;
+        let theta = batch::new_array(py, lead, &[3]);
+        let phi = batch::new_array(py, lead, &[3]);
+        let alpha = batch::new_array(py, lead, &[]);
+        let q7 = batch::new_array(py, lead, &[7]);
+        let s = batch::new_array(py, lead, &[]);
+        let reachable = PyArrayDyn::<bool>::zeros(py, lead.clone(), false);
+        {
+            let (mut tw, mut pw, mut aw) = (theta.readwrite(), phi.readwrite(), alpha.readwrite());
+            let (mut qw, mut sw, mut rw) = (q7.readwrite(), s.readwrite(), reachable.readwrite());
+            let (t, p, a) = (tw.as_slice_mut()?, pw.as_slice_mut()?, aw.as_slice_mut()?);
+            let (qs, ss, rs) = (qw.as_slice_mut()?, sw.as_slice_mut()?, rw.as_slice_mut()?);
+            py.detach(|| {
+                for i in 0..b.len() {
+                    let [x_m, y_m, alpha_rad] = b.row::<3>(i);
+                    let pose = Pose {
+                        x_m,
+                        y_m,
+                        alpha_rad,
+                    };
+                    let (q, si) = match rrr3_geometry::inverse_kinematics(m, &pose, mode) {
+                        Ok(q) => {
+                            rs[i] = true;
+                            let si = closure::singularity_s(&Trig::new(&q));
+                            (q.q(), si)
+                        }
+                        Err(_) => (nalgebra::SVector::<f64, 7>::repeat(f64::NAN), f64::NAN),
+                    };
+                    qs[7 * i..7 * i + 7].copy_from_slice(q.as_slice());
+                    t[3 * i..3 * i + 3].copy_from_slice(&q.as_slice()[..3]);
+                    p[3 * i..3 * i + 3].copy_from_slice(&q.as_slice()[3..6]);
+                    a[i] = q[6];
+                    ss[i] = si;
+                }
+            });
+        }
         let d = PyDict::new(py);
-        d.set_item("theta", batch::shaped(py, col(0, 3), &b.lead, &[3])?)?;
-        d.set_item("phi", batch::shaped(py, col(3, 6), &b.lead, &[3])?)?;
-        d.set_item("alpha", batch::shaped(py, col(6, 7), &b.lead, &[])?)?;
-        d.set_item("q", batch::shaped(py, col(0, 7), &b.lead, &[7])?)?;
-        d.set_item("s", batch::shaped(py, col(7, 8), &b.lead, &[])?)?;
-        let reachable = (0..n).map(|i| !out[i * 8].is_nan()).collect();
-        d.set_item("reachable", batch::shaped_bool(py, reachable, &b.lead)?)?;
+        d.set_item("theta", theta)?;
+        d.set_item("phi", phi)?;
+        d.set_item("alpha", alpha)?;
+        d.set_item("q", q7)?;
+        d.set_item("s", s)?;
+        d.set_item("reachable", reachable)?;
         return Ok(d.into_any());
     }
     let p = vector::<3>(pose, "pose")?;
@@ -525,7 +540,8 @@ fn kin_batch<'py>(
     let m = &manipulator.get().inner;
     let b = batch::broadcast(&[(q, "q", 7)])?.remove(0);
     let k: usize = tail.iter().product();
-    let out = batch::rows(py, b.len(), k, |i, row| {
+    let out = batch::new_array(py, &b.lead, tail);
+    batch::fill(py, &out, k, |i, row| {
         let Some(q) = solved_row(m, b.row::<7>(i))? else {
             return Ok(());
         };
@@ -535,9 +551,9 @@ fn kin_batch<'py>(
             Err(e) => return Err(RowError::Velocity(e)),
         }
         Ok(())
-    })
+    })?
     .map_err(|(i, e)| e.into_py("q", &b.lead, i))?;
-    Ok(batch::shaped(py, out, &b.lead, tail)?.into_any())
+    Ok(out.into_any())
 }
 
 /// The entries of a fixed-size matrix into `row`, in C order.
@@ -652,13 +668,13 @@ pub fn det_j_eta_phi<'py>(
     let det = |q: &Configuration| closure::j_eta_phi(m, &Trig::new(q)).determinant();
     if batch::is_batch(q)? {
         let b = batch::broadcast(&[(q, "q", 7)])?.remove(0);
-        let out = batch::rows(py, b.len(), 1, |i, row| {
+        let out = batch::new_array(py, &b.lead, &[]);
+        let _ = batch::fill(py, &out, 1, |i, row| {
             let q = Configuration::from_q(&nalgebra::SVector::<f64, 7>::from(b.row::<7>(i)));
             row[0] = det(&q);
             Ok::<(), ()>(())
-        })
-        .unwrap_or_default();
-        return Ok(batch::shaped(py, out, &b.lead, &[])?.into_any());
+        })?;
+        return Ok(out.into_any());
     }
     let q = config_arg(q, "q")?;
     Ok(det(&q).into_pyobject(py)?.into_any())
