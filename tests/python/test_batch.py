@@ -230,3 +230,22 @@ def test_forward_dynamics_batch_broadcasts_and_equals_the_single_calls(m, seed):
     # a single point keeps today's type and shape
     one = model.forward_dynamics(q0, theta_dot[0], tau)
     assert isinstance(one, np.ndarray) and one.shape == (3,)
+
+
+def test_a_large_ik_batch_split_over_the_cores_equals_the_single_calls(m):
+    # 20 000 poses: above the size (8192) from which ik's batch runs on several threads, so
+    # the split into chunks is exercised; every row is still the one-pose call's bits.
+    poses = random_poses(11, (20_000,))
+    r = rrr3.ik(m, poses, "+-+")
+    assert 0.2 < r["reachable"].mean() < 0.9
+    q_single = np.full((len(poses), 7), np.nan)
+    s_single = np.full(len(poses), np.nan)
+    for i, pose in enumerate(poses):
+        q = single_ik(m, pose, "+-+")
+        if q is not None:
+            q_single[i], s_single[i] = q.q, q.s
+    assert np.array_equal(~np.isnan(s_single), r["reachable"])
+    assert_bits_equal(r["q"], q_single)
+    assert_bits_equal(r["s"], s_single)
+    assert_bits_equal(r["theta"], q_single[:, :3])
+    assert_bits_equal(r["alpha"], q_single[:, 6])

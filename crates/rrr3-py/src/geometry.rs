@@ -299,6 +299,10 @@ fn mode_arg(mode: &str) -> PyResult<WorkingMode> {
     mode.parse().map_err(errors::geometry)
 }
 
+/// A batched ``ik`` of at least this many poses runs on every core (below it, threads cost
+/// more than they save).
+const PARALLEL_ROWS: usize = 8192;
+
 /// Inverse kinematics of ``pose = (x_m, y_m, alpha_rad)`` in working mode ``mode``
 /// (``"+-+"``, ``"+,-,+"``), closed form.
 ///
@@ -309,7 +313,7 @@ fn mode_arg(mode: &str) -> PyResult<WorkingMode> {
 /// ``Configuration.s``) and ``reachable`` (...) (bool). Where a pose has no solution (out of
 /// reach, or not finite) ``reachable`` is False and its numbers are NaN; nothing is raised.
 /// Every reachable row equals the one-pose call bit for bit. The loop runs in Rust with the
-/// GIL released.
+/// GIL released, split over every core from 8192 poses on (the rows are independent).
 #[pyfunction]
 #[pyo3(signature = (manipulator, pose, mode = "+-+"))]
 pub fn ik<'py>(
@@ -334,28 +338,54 @@ pub fn ik<'py>(
             let (mut qw, mut sw, mut rw) = (q7.readwrite(), s.readwrite(), reachable.readwrite());
             let (t, p, a) = (tw.as_slice_mut()?, pw.as_slice_mut()?, aw.as_slice_mut()?);
             let (qs, ss, rs) = (qw.as_slice_mut()?, sw.as_slice_mut()?, rw.as_slice_mut()?);
+            // Rows are independent: a large batch is split over the cores (each row is the
+            // one-pose computation, so the split does not change a bit).
+            let n = b.len();
+            let threads = if n >= PARALLEL_ROWS {
+                std::thread::available_parallelism().map_or(1, |c| c.get())
+            } else {
+                1
+            };
+            let per = n.div_ceil(threads).max(1);
+            let b = &b;
             py.detach(|| {
-                for i in 0..b.len() {
-                    let [x_m, y_m, alpha_rad] = b.row::<3>(i);
-                    let pose = Pose {
-                        x_m,
-                        y_m,
-                        alpha_rad,
-                    };
-                    let (q, si) = match rrr3_geometry::inverse_kinematics(m, &pose, mode) {
-                        Ok(q) => {
-                            rs[i] = true;
-                            let si = closure::singularity_s(&Trig::new(&q));
-                            (q.q(), si)
-                        }
-                        Err(_) => (nalgebra::SVector::<f64, 7>::repeat(f64::NAN), f64::NAN),
-                    };
-                    qs[7 * i..7 * i + 7].copy_from_slice(q.as_slice());
-                    t[3 * i..3 * i + 3].copy_from_slice(&q.as_slice()[..3]);
-                    p[3 * i..3 * i + 3].copy_from_slice(&q.as_slice()[3..6]);
-                    a[i] = q[6];
-                    ss[i] = si;
-                }
+                std::thread::scope(|scope| {
+                    let chunks = qs
+                        .chunks_mut(7 * per)
+                        .zip(t.chunks_mut(3 * per))
+                        .zip(p.chunks_mut(3 * per))
+                        .zip(a.chunks_mut(per))
+                        .zip(ss.chunks_mut(per))
+                        .zip(rs.chunks_mut(per));
+                    for (c, (((((qs, t), p), a), ss), rs)) in chunks.enumerate() {
+                        scope.spawn(move || {
+                            for j in 0..a.len() {
+                                let [x_m, y_m, alpha_rad] = b.row::<3>(c * per + j);
+                                let pose = Pose {
+                                    x_m,
+                                    y_m,
+                                    alpha_rad,
+                                };
+                                let (q, si) =
+                                    match rrr3_geometry::inverse_kinematics(m, &pose, mode) {
+                                        Ok(q) => {
+                                            rs[j] = true;
+                                            (q.q(), closure::singularity_s(&Trig::new(&q)))
+                                        }
+                                        Err(_) => (
+                                            nalgebra::SVector::<f64, 7>::repeat(f64::NAN),
+                                            f64::NAN,
+                                        ),
+                                    };
+                                qs[7 * j..7 * j + 7].copy_from_slice(q.as_slice());
+                                t[3 * j..3 * j + 3].copy_from_slice(&q.as_slice()[..3]);
+                                p[3 * j..3 * j + 3].copy_from_slice(&q.as_slice()[3..6]);
+                                a[j] = q[6];
+                                ss[j] = si;
+                            }
+                        });
+                    }
+                })
             });
         }
         let d = PyDict::new(py);

@@ -137,7 +137,7 @@ def ik(manipulator: Manipulator, pose: ArrayLike,
     over the leading shape: ``theta`` (..., 3), ``phi`` (..., 3), ``alpha`` (...), ``q``
     (..., 7), ``s`` (...) and ``reachable`` (...) (bool); an unreachable or non-finite pose
     is NaN with ``reachable`` False, never an exception. The loop runs in Rust with the GIL
-    released."""
+    released, over every core from 8192 poses on."""
 
 @overload
 def fk_all(manipulator: Manipulator, theta: Point) -> List[Configuration]: ...
