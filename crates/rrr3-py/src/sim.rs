@@ -18,8 +18,8 @@ use crate::geometry::PyManipulator;
 /// A scenario: the mechanism, working mode, path, controller and gains, integrator, control
 /// rate and duration, as in a scenario TOML file (``rrr3 init`` writes a commented one).
 ///
-/// Make one with ``Scenario.paper()`` or ``Scenario.from_toml(text)`` or ``Scenario.from_file(path)``; change it with
-/// ``set``; run it with ``run``.
+/// Make one with ``Scenario.paper()``, ``Scenario.from_toml(text)`` or
+/// ``Scenario.from_file(path)``; change it with ``set``; run it with ``run``.
 #[pyclass(name = "Scenario", module = "rrr3")]
 #[derive(Clone)]
 pub struct PyScenario {
