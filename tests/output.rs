@@ -6,7 +6,7 @@
 //!   aggregates of the same run written at every step.
 //! - The CSV streamed through [`CsvWriter`] is byte for byte what [`write_csv`] writes of the
 //!   kept records; [`KeepRecords`] keeps what it says and always the last record.
-//! - The old `run.record_every` still writes every n-th step.
+//! - The removed `run.record_every` is an unknown key.
 //! - An interrupt between two steps stops the run at the time reached, with its last record.
 
 use std::path::Path;
@@ -202,14 +202,12 @@ fn the_streamed_csv_is_what_write_csv_writes_and_keep_keeps_what_it_says() {
 }
 
 #[test]
-fn the_old_record_every_key_writes_every_nth_step() {
+fn the_removed_record_every_key_is_refused_naming_it() {
+    // 0.1.0 has never been published: the output grid (`integrator.output_interval_s`) is the
+    // one way to thin the rows, and the old key is an unknown key like any other.
     let text = format!("[run]\nduration_s = {GRID_RUN_S}\nrecord_every = 4\n");
-    let sc = Scenario::from_toml(&text).unwrap();
-    assert_on_grid(&run(&sc), 4.0 * DT_S, GRID_RUN_S, "record_every = 4");
-    // A file from `rrr3 init` before the output grid says `record_every = 1`: every step.
-    let text = format!("[run]\nduration_s = {GRID_RUN_S}\nrecord_every = 1\n");
-    let sc = Scenario::from_toml(&text).unwrap();
-    assert_on_grid(&run(&sc), DT_S, GRID_RUN_S, "record_every = 1");
+    let e = Scenario::from_toml(&text).unwrap_err().to_string();
+    assert!(e.contains("record_every"), "{e}");
 }
 
 #[test]
@@ -245,4 +243,34 @@ fn an_interrupt_stops_the_run_at_the_time_reached_with_its_last_record() {
     assert_eq!(r.stats.t_end_s, t_s);
     assert_eq!(r.records.last().unwrap().t_s, t_s);
     assert_eq!((seen, last_t), (r.records_written, t_s));
+}
+
+/// The literal strings of a `-> Literal[...]` return type of `def name` in a Python stub.
+fn stub_literals(stub: &str, name: &str) -> Vec<String> {
+    let at = stub
+        .find(&format!("def {name}("))
+        .unwrap_or_else(|| panic!("no `def {name}` in the stub"));
+    let rest = &stub[at..];
+    let open = rest.find("Literal[").expect("a Literal return type") + "Literal[".len();
+    let close = open + rest[open..].find(']').expect("a closed Literal");
+    rest[open..close]
+        .split(',')
+        .map(|s| s.trim().trim_matches('"').to_string())
+        .filter(|s| !s.is_empty())
+        .collect()
+}
+
+/// The Python stubs' `RunResult.status` and `RunResult.stop_reason` literals are exactly the
+/// strings the Rust layer writes ([`rrr3::sim::Outcome::as_str`], [`StopReason::tag`]; issue
+/// 20: `failed`, `no_corridor` and `interrupted` were missing).
+#[test]
+fn the_python_stubs_list_every_status_and_stop_reason() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/crates/rrr3-py/python/rrr3/_rrr3.pyi"
+    );
+    let stub = std::fs::read_to_string(path).expect("the stub");
+    let status: Vec<&str> = rrr3::sim::Outcome::ALL.map(|o| o.as_str()).to_vec();
+    assert_eq!(stub_literals(&stub, "status"), status);
+    assert_eq!(stub_literals(&stub, "stop_reason"), StopReason::TAGS);
 }

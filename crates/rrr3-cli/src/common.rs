@@ -1,18 +1,19 @@
 //! What the commands share: the interrupt handlers, the value enums of the flags, the
-//! number-list parser, the scenario loader and the owned parts of a scenario.
+//! number-list parser, the scenario loader, the owned parts of a scenario, the labels of a
+//! scenario's controller and the progress bar.
 
+use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use crate::cmd::run::{controller_label, run_label};
 use anyhow::{Context, Result, anyhow, bail};
 use clap::ValueEnum;
 use rrr3_control::Reference;
 use rrr3_geometry::{Manipulator, WorkingMode};
 use rrr3_plot::RunContext;
-use rrr3_sim::Scenario;
+use rrr3_sim::{ControllerKind, PotentialKind, Scenario};
 
 /// Exit status of a command ended by a signal, as shells report it: 128 + the signal (130
 /// for Ctrl-C, 143 for SIGTERM).
@@ -132,7 +133,7 @@ impl ScenarioParts {
         sc.validate()?;
         Ok(Self {
             manipulator: sc.manipulator()?,
-            mode: sc.working_mode()?,
+            mode: sc.manipulator.working_mode,
             reference: sc.reference(base)?,
             label: controller_label(sc),
         })
@@ -158,7 +159,16 @@ pub(crate) fn run_context<'a>(
         mode,
         alpha0_rad: sc.start.alpha_rad,
         duration_s: sc.run.duration_s,
+        compare_with_paper: is_papers_task(sc),
     }
+}
+
+/// Whether `sc` is the paper's own task: its manipulator (with the working mode), path and
+/// start. The controller, integrator and run may differ, as in the paper's own comparisons.
+/// Only then do the figures set the run's snapshots beside the paper's poses.
+pub(crate) fn is_papers_task(sc: &Scenario) -> bool {
+    let paper = Scenario::paper();
+    sc.manipulator == paper.manipulator && sc.path == paper.path && sc.start == paper.start
 }
 
 /// Each record's distance along the path of `reference`, for a figure's run trace (the
@@ -168,4 +178,97 @@ pub(crate) fn run_distances(
     run: Option<&rrr3_plot::RunData>,
 ) -> Option<Vec<f64>> {
     run.map(|r| rrr3_analysis::path_distances_at(reference, r.records.iter().map(|x| x.t_s)))
+}
+
+/// How the figures' subtitles name the control law.
+pub(crate) fn controller_label(sc: &Scenario) -> String {
+    let c = &sc.controller;
+    match c.kind {
+        ControllerKind::Paper => format!(
+            "paper controller, k = {} N·m, P = {}",
+            c.k_nm,
+            match c.potential {
+                PotentialKind::Det => "|det Jηφ|",
+                PotentialKind::S => "|S|",
+            }
+        ),
+        ControllerKind::NoAvoidance => "no-avoidance controller".into(),
+        ControllerKind::FixedOrientation => "fixed-orientation controller".into(),
+        ControllerKind::Servo => format!("orientation servo, k = {} N·m", c.k_nm),
+        ControllerKind::Barrier => format!(
+            "log-barrier controller, k = {} N·m, c = {} /s",
+            c.k_nm,
+            c.null_damping_per_s
+                .unwrap_or(rrr3_sim::BARRIER_NULL_DAMPING_PER_S)
+        ),
+        ControllerKind::Planned => format!(
+            "planned (corridor, ρ = {} rad/m)",
+            sc.corridor.max_turn_rad_per_m
+        ),
+    }
+}
+
+/// How the figures' legends name a run of this scenario's controller.
+pub(crate) fn run_label(sc: &Scenario) -> &'static str {
+    match sc.controller.kind {
+        ControllerKind::Paper if sc.controller.k_nm > 0.0 => "with avoidance",
+        ControllerKind::Paper => "with avoidance at k = 0",
+        ControllerKind::NoAvoidance => "without avoidance",
+        ControllerKind::FixedOrientation => "at fixed orientation",
+        ControllerKind::Servo => "with the orientation servo",
+        ControllerKind::Barrier => "with the log barrier",
+        ControllerKind::Planned => "along the planned corridor",
+    }
+}
+
+/// The progress bar of `len` `units` (`"runs"`, `"designs"`): on stderr when it is a
+/// terminal, hidden otherwise.
+pub(crate) fn progress_bar(len: usize, units: &str) -> indicatif::ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::with_draw_target(
+        Some(len as u64),
+        indicatif::ProgressDrawTarget::stderr(),
+    );
+    if let Ok(style) = indicatif::ProgressStyle::with_template(&format!(
+        "rrr3: {{bar:30}} {{pos}}/{{len}} {units}, {{elapsed}} elapsed, ETA {{eta}} {{msg}}"
+    )) {
+        bar.set_style(style);
+    }
+    bar
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Figs. 9–10 compare with the paper's poses for the paper's task only (issue 20,
+    /// defect 6: a user's spline in mode −−+ printed the paper's snapshot pose).
+    #[test]
+    fn only_the_papers_task_compares_with_the_paper() {
+        assert!(is_papers_task(&Scenario::paper()));
+        let mut k0 = Scenario::paper();
+        k0.controller.k_nm = 0.0;
+        k0.name = "no avoidance".into();
+        assert!(
+            is_papers_task(&k0),
+            "another controller on the paper's task"
+        );
+        let spline = Scenario::from_toml(
+            "[manipulator]\nworking_mode = \"--+\"\n[path]\nkind = \"spline\"\n\
+             points_m = [[0.23, 0.20], [0.26, 0.23], [0.30, 0.22]]\nduration_s = 2.0\n",
+        )
+        .unwrap();
+        assert!(!is_papers_task(&spline), "a user's path");
+        let mut mode = Scenario::paper();
+        mode.manipulator.working_mode = "--+".parse().unwrap();
+        assert!(!is_papers_task(&mode), "another working mode");
+        let mut start = Scenario::paper();
+        start.start.alpha_rad = 0.3;
+        assert!(!is_papers_task(&start), "another start");
+        let m = Manipulator::paper();
+        let c = run_context(&spline, "x", &m, WorkingMode::PAPER);
+        assert!(!c.compare_with_paper);
+    }
 }

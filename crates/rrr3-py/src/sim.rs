@@ -8,7 +8,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 use rrr3_sim::{
     CSV_COLUMNS, Grid, GridAxis, Record, Scenario, Shard, StopReason, Summary, record_row,
-    run_grid, summary_json, write_csv, write_summary,
+    run_grid, summary_json, write_csv, write_run_dir,
 };
 
 use crate::convert::{from_json, from_toml, to_toml};
@@ -215,8 +215,8 @@ impl PyScenario {
 ///
 /// ``result["alpha_rad"]`` (and every other column of ``timeseries.csv``, listed in
 /// ``result.columns``) is a float64 numpy array; ``result.summary`` is the ``summary.json``
-/// dict; ``result.status`` is ``"completed"`` or ``"failed"`` and ``result.stop_reason`` says
-/// why it stopped (``"completed"``, ``"singularity"``, …).
+/// dict; ``result.status`` is ``"completed"``, ``"failed"`` or ``"interrupted"`` and
+/// ``result.stop_reason`` says why it stopped (``"completed"``, ``"singularity"``, …).
 #[pyclass(name = "RunResult", module = "rrr3", frozen)]
 pub struct PyRunResult {
     records: Vec<Record>,
@@ -279,7 +279,7 @@ impl PyRunResult {
         from_json(py, &self.summary_json)
     }
 
-    /// ``"completed"`` or ``"failed"``.
+    /// ``"completed"``, ``"failed"`` or ``"interrupted"`` (as in ``summary.json``).
     #[getter]
     fn status(&self) -> &'static str {
         self.summary.status.as_str()
@@ -340,21 +340,8 @@ impl PyRunResult {
     /// Writes ``timeseries.csv``, ``summary.json`` and ``scenario.toml`` into ``out_dir``
     /// (created if missing), exactly as ``rrr3 run --out DIR --no-plots`` does.
     fn write(&self, py: Python<'_>, out_dir: PathBuf) -> PyResult<()> {
-        py.detach(|| -> Result<(), rrr3_sim::SimError> {
-            std::fs::create_dir_all(&out_dir).map_err(|source| rrr3_sim::SimError::Io {
-                path: out_dir.display().to_string(),
-                source,
-            })?;
-            write_csv(&out_dir.join("timeseries.csv"), &self.records)?;
-            write_summary(&out_dir.join("summary.json"), &self.summary, &self.scenario)?;
-            let text = self.scenario.to_toml()?;
-            let p = out_dir.join("scenario.toml");
-            std::fs::write(&p, text).map_err(|source| rrr3_sim::SimError::Io {
-                path: p.display().to_string(),
-                source,
-            })
-        })
-        .map_err(errors::sim)
+        py.detach(|| write_run_dir(&out_dir, &self.scenario, &self.records, &self.summary))
+            .map_err(errors::sim)
     }
 
     /// Writes ``timeseries.csv`` alone to ``path``.

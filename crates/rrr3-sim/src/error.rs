@@ -22,6 +22,17 @@ pub enum SimError {
         /// The allowed range.
         allowed: &'static str,
     },
+    /// A [`crate::RunSettings`] value would not give a run that ends (a library caller's
+    /// settings; a scenario file's are checked, with their keys, as it is read).
+    #[error("run settings: `{field}` = {value} is out of range: {allowed}")]
+    InvalidSettings {
+        /// The field, e.g. `integrator.dt_s` (`Integrator::Rk4 { dt_s }`).
+        field: &'static str,
+        /// The value given.
+        value: f64,
+        /// The allowed range.
+        allowed: &'static str,
+    },
     /// The scenario file could not be parsed (syntax, unknown key, wrong type).
     #[error("scenario: at `{key}`: {message}")]
     Parse {
@@ -47,7 +58,55 @@ pub enum SimError {
         /// The serialiser's message.
         message: String,
     },
-    /// From the geometry layer (e.g. the start pose is out of reach).
+    /// A `sweep.json` that is not a sweep file.
+    #[error("{path}: {why}")]
+    SweepFile {
+        /// The file.
+        path: String,
+        /// What is wrong (the field).
+        why: String,
+    },
+    /// A run directory's file that cannot be read as one (`line` 0: the whole file).
+    #[error("{file}: line {line}: {why}")]
+    RunFile {
+        /// The file.
+        file: String,
+        /// 1-based line number (0: not a line's fault).
+        line: usize,
+        /// What is wrong.
+        why: String,
+    },
+    /// A run's `timeseries.csv` lacks one of its columns.
+    #[error("{file}: no column `{column}`")]
+    MissingColumn {
+        /// The file.
+        file: String,
+        /// The column.
+        column: &'static str,
+    },
+    /// Shards that do not merge into one grid.
+    #[error("merge: {why}")]
+    Merge {
+        /// What is wrong (the shard, the point).
+        why: String,
+    },
+    /// A sweep's values of one key (`FROM:TO:STEP` or a list) that do not parse.
+    #[error("`{key}` = {text:?}: {why}")]
+    Values {
+        /// The key.
+        key: String,
+        /// The values as given.
+        text: String,
+        /// What is wrong.
+        why: String,
+    },
+    /// The scenario's mechanism is not a valid 3-RRR (a degenerate base, a bad length).
+    #[error("the manipulator")]
+    Manipulator(#[source] GeometryError),
+    /// The plant's mechanism (`[plant]`'s scales and errors applied) is not valid.
+    #[error("the plant's manipulator (`[plant]`)")]
+    Plant(#[source] GeometryError),
+    /// From the geometry layer at the start (e.g. the start pose is out of reach).
     #[error("the start configuration")]
     Geometry(#[from] GeometryError),
     /// From the control layer (e.g. a bad path).

@@ -1,17 +1,22 @@
 #![doc = include_str!("../README.md")]
 //! ## The API
 //!
-//! [`Simulation`] integrates the closed loop on the state `(θ, θ̇, W)` with fixed-step RK4 or
+//! [`Simulation`] (built by [`Simulation::builder`], which checks its [`RunSettings`])
+//! integrates the closed loop on the state `(θ, θ̇, W)` with fixed-step RK4 or
 //! adaptive Dormand–Prince 5(4) ([`Integrator`]), running branch-following FK at every stage,
 //! with the controller either continuous (inside every stage) or sampled with a zero-order hold
 //! ([`ControlTiming`]); settings are [`RunSettings`]. A run gives a [`RunResult`]: its
 //! [`Record`]s and a [`StopReason`]. Scenarios are TOML files ([`Scenario`], the commented
 //! template [`PAPER_TEMPLATE`]); a scenario key can be set from outside the file through the
 //! same parser ([`Scenario::set`]). Runs are written as `timeseries.csv` and `summary.json`
-//! ([`write_csv`], [`write_summary`], [`summary_json`], columns [`CSV_COLUMNS`]); a corridor
-//! as [`corridor_json`] and `corridor.csv` ([`write_corridor_csv`]). [`sweep()`]
-//! runs a scenario over a range of one parameter ([`SweepParam`]), and [`run_grid`] over the
-//! grid of values of any keys, split into deterministic shards for many machines ([`Shard`]).
+//! (the run directory: [`RunDirWriter`] as the run goes, [`write_run_dir`] after, and
+//! [`read_timeseries`], [`read_run_end`] to read it back;
+//! [`write_csv`], [`write_summary`], [`summary_json`], columns [`CSV_COLUMNS`]); a corridor
+//! as [`corridor_json`] and `corridor.csv` ([`write_corridor_csv`]). [`run_grid`] runs a
+//! scenario over the
+//! grid of values of any keys ([`GridAxis::parse`] reads a key's values as a user writes them),
+//! split into deterministic shards for many machines ([`Shard`]), its files `sweep.json` and
+//! `sweep.csv` written, read and merged by [`SweepFile`].
 //! Errors are [`SimError`]. The integrator and the stop conditions: `docs/model.md` §9.
 
 mod corridor_out;
@@ -20,14 +25,10 @@ mod grid;
 mod output;
 mod overrides;
 mod robust;
+mod run_dir;
 mod runner;
-#[allow(
-    clippy::collapsible_if,
-    reason = "clippy 1.95 asks to fold one nested `if let` of `Scenario::validate` into a let-chain; \
-              scenario.rs is being reshaped elsewhere (issue 8, item 5): drop this with that"
-)]
 mod scenario;
-mod sweep;
+mod sweep_file;
 
 pub use corridor_out::{CORRIDOR_CSV_COLUMNS, corridor_json, write_corridor_csv};
 pub use error::SimError;
@@ -36,11 +37,16 @@ pub use output::summary_json;
 pub use output::{
     CSV_COLUMNS, CsvWriter, Outcome, RunStats, Summary, record_row, write_csv, write_summary,
 };
-pub use robust::{Actuators, Robustness, Sensors, normal6, plant_start, quantise};
+use robust::plant_start;
+pub use robust::{Actuators, Robustness, Sensors};
+pub use run_dir::{
+    RunDirWriter, RunEnd, SCENARIO_TOML, SUMMARY_JSON, TIMESERIES_CSV, parse_timeseries,
+    read_run_end, read_timeseries, write_run_dir,
+};
 pub use runner::{
-    ControlTiming, DEFAULT_OUTPUT_INTERVAL_S, DEFAULT_S_STOP, Integrator, KeepRecords, PAPER_DT_S,
-    PAPER_DURATION_S, Record, RecordSink, RunOptions, RunResult, RunSettings, Simulation, Stage,
-    State, StopReason,
+    ControlTiming, DEFAULT_OUTPUT_INTERVAL_S, DEFAULT_S_STOP, Integrator, KeepRecords, MIN_STEP_S,
+    PAPER_DT_S, PAPER_DURATION_S, Record, RecordSink, RunOptions, RunResult, RunSettings,
+    Simulation, SimulationBuilder, Stage, State, StopReason,
 };
 pub use scenario::{
     ActuatorsConfig, BARRIER_NULL_DAMPING_PER_S, ControllerConfig, ControllerKind, CorridorConfig,
@@ -48,7 +54,7 @@ pub use scenario::{
     PathShape, PerLeg, PlantConfig, PotentialKind, RunConfig, ScalingKind, Scenario, SensorsConfig,
     StartConfig,
 };
-pub use sweep::{SweepParam, SweepPoint, sweep, sweep_with};
+pub use sweep_file::{SWEEP_SUMMARY_COLUMNS, SweepFile};
 
 /// The lower-layer types in this crate's signatures.
 pub use rrr3_control::{ControlOutput, Controller, Reference};

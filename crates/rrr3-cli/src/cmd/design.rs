@@ -191,7 +191,7 @@ pub(crate) fn cmd_design(a: &DesignArgs) -> Result<ExitCode> {
         options.particles_for(p.vars().len()),
         a.seed
     );
-    let bar = super::sweep::progress_bar(a.budget, "designs");
+    let bar = crate::common::progress_bar(a.budget, "designs");
     let best_so_far = Mutex::new(0.0f64);
     let on_done = |e: &Evaluation| {
         if let Ok(mut b) = best_so_far.lock()
@@ -272,7 +272,7 @@ fn write_figures(dir: &Path, p: &Problem, run: &DesignRun) -> Result<()> {
     for (label, sc) in &robots {
         let parts = ScenarioParts::of(sc, &task.base_dir)?;
         let c = sc.corridor(&task.base_dir)?;
-        let start = sc.build(&task.base_dir)?.start;
+        let start = *sc.build(&task.base_dir)?.start();
         built.push((label.clone(), parts, c, start));
     }
     if built.len() == 2 {

@@ -10,8 +10,8 @@ use anyhow::{Context, Result, bail};
 use rrr3_geometry::WorkingMode;
 use rrr3_plot::{RunContext, RunData, RunFigureOptions, Snapshots, write_run_figures};
 use rrr3_sim::{
-    ControllerKind, CsvWriter, IntegratorKind, KeepRecords, Outcome, PotentialKind, RunOptions,
-    RunResult, Scenario, Simulation, StopReason, Summary, write_summary,
+    ControllerKind, IntegratorKind, KeepRecords, Outcome, PotentialKind, RunDirWriter, RunOptions,
+    RunResult, Scenario, Simulation, StopReason, Summary,
 };
 
 use crate::common::*;
@@ -28,7 +28,7 @@ pub(crate) struct RunArgs {
     #[arg(long, allow_hyphen_values = true)]
     pub(crate) k: Option<f64>,
     /// Working mode, e.g. `+,-,+`.
-    #[arg(long = "mode", alias = "modes", allow_hyphen_values = true)]
+    #[arg(long = "mode", allow_hyphen_values = true)]
     pub(crate) mode: Option<String>,
     /// Potential scale: `det` (|det Jηφ|) or `s` (|S|, eq. 38 as printed).
     #[arg(long, value_enum)]
@@ -97,8 +97,6 @@ pub(crate) fn apply_overrides(sc: &mut Scenario, a: &RunArgs) -> Result<()> {
     }
     if let Some(o) = a.output_interval {
         sc.integrator.output_interval_s = o;
-        // The flag is the output grid: it replaces an old file's `run.record_every`.
-        sc.run.record_every = None;
     }
     if let Some(i) = a.integrator {
         sc.integrator.kind = match i {
@@ -135,7 +133,7 @@ pub(crate) fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
     eprintln!(
         "rrr3: running scenario {:?} ({}, k = {} N·m, mode {}, {} s) into {}",
         sc.name,
-        sim.controller.name(),
+        sim.controller().name(),
         sc.controller.k_nm,
         sc.manipulator.working_mode,
         sc.run.duration_s,
@@ -212,7 +210,7 @@ pub(crate) fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
         };
         // The analysis layer computes the maps the figures draw.
         let spec = opts.map_spec(&ctx, &data, baseline.as_ref())?;
-        let maps = rrr3_analysis::run_maps(ctx.manipulator, ctx.mode, &sim.reference, &spec)?;
+        let maps = rrr3_analysis::run_maps(ctx.manipulator, ctx.mode, sim.reference(), &spec)?;
         let figs = write_run_figures(&a.out, &ctx, &data, baseline.as_ref(), &maps, &opts)?;
         eprintln!(
             "rrr3: wrote {} figures (SVG and PNG) into {} in {:.2} s",
@@ -229,8 +227,8 @@ pub(crate) fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
     })
 }
 
-/// Runs `sim` into `dir`: scenario.toml first, then the records streamed to timeseries.csv
-/// as the run goes, then summary.json. The result keeps `keep` of the records.
+/// Runs `sim` into the run directory `dir` (`rrr3_sim::RunDirWriter`): scenario.toml first,
+/// then the records streamed to timeseries.csv as the run goes, then summary.json. The result keeps `keep` of the records.
 pub(crate) fn run_to_files(
     dir: &Path,
     sc: &Scenario,
@@ -239,9 +237,7 @@ pub(crate) fn run_to_files(
     interrupt: &AtomicBool,
     progress: Option<&mut dyn FnMut(f64)>,
 ) -> Result<(RunResult, Summary)> {
-    std::fs::write(dir.join("scenario.toml"), sc.to_toml()?)
-        .with_context(|| format!("writing {}", dir.join("scenario.toml").display()))?;
-    let mut csv = CsvWriter::create(&dir.join("timeseries.csv"))?;
+    let mut files = RunDirWriter::create(dir, sc)?;
     #[allow(
         clippy::needless_match,
         reason = "the match re-borrows: it shortens the closure's lifetime to this call's, which `&mut dyn` (invariant in it) does not do by itself"
@@ -252,13 +248,12 @@ pub(crate) fn run_to_files(
     };
     let run = sim.run_with(RunOptions {
         keep,
-        sink: Some(&mut csv),
+        sink: Some(&mut files),
         progress,
         interrupt: Some(interrupt),
     })?;
-    csv.finish()?;
     let summary = Summary::of(&run);
-    write_summary(&dir.join("summary.json"), &summary, sc)?;
+    files.finish(&summary, sc)?;
     Ok((run, summary))
 }
 
@@ -275,54 +270,13 @@ pub(crate) fn run_for_figure(sim: &Simulation) -> RunData {
     }
 }
 
-/// How the figures' subtitles name the control law.
-pub(crate) fn controller_label(sc: &Scenario) -> String {
-    let c = &sc.controller;
-    match c.kind {
-        ControllerKind::Paper => format!(
-            "paper controller, k = {} N·m, P = {}",
-            c.k_nm,
-            match c.potential {
-                PotentialKind::Det => "|det Jηφ|",
-                PotentialKind::S => "|S|",
-            }
-        ),
-        ControllerKind::NoAvoidance => "no-avoidance controller".into(),
-        ControllerKind::FixedOrientation => "fixed-orientation controller".into(),
-        ControllerKind::Servo => format!("orientation servo, k = {} N·m", c.k_nm),
-        ControllerKind::Barrier => format!(
-            "log-barrier controller, k = {} N·m, c = {} /s",
-            c.k_nm,
-            c.null_damping_per_s
-                .unwrap_or(rrr3_sim::BARRIER_NULL_DAMPING_PER_S)
-        ),
-        ControllerKind::Planned => format!(
-            "planned (corridor, ρ = {} rad/m)",
-            sc.corridor.max_turn_rad_per_m
-        ),
-    }
-}
-
-/// How the figures' legends name a run of this scenario's controller.
-pub(crate) fn run_label(sc: &Scenario) -> &'static str {
-    match sc.controller.kind {
-        ControllerKind::Paper if sc.controller.k_nm > 0.0 => "with avoidance",
-        ControllerKind::Paper => "with avoidance at k = 0",
-        ControllerKind::NoAvoidance => "without avoidance",
-        ControllerKind::FixedOrientation => "at fixed orientation",
-        ControllerKind::Servo => "with the orientation servo",
-        ControllerKind::Barrier => "with the log barrier",
-        ControllerKind::Planned => "along the planned corridor",
-    }
-}
-
 /// The figures' view of a built simulation.
 pub(crate) fn sim_context<'a>(
     sc: &'a Scenario,
     sim: &'a Simulation,
     label: &'a str,
 ) -> RunContext<'a> {
-    run_context(sc, label, sim.model.manipulator(), sim.mode)
+    run_context(sc, label, sim.model().manipulator(), sim.mode())
 }
 
 pub(crate) fn print_summary(s: &Summary) {
