@@ -196,8 +196,9 @@ def test_set_goes_through_the_parser():
     assert sc.get("controller.k_nm") == 150.0
     sc.set("controller.k_nm", np.float64(140.5))
     assert sc.get("controller.k_nm") == 140.5
-    sc.set("run.record_every", np.int64(2))
-    assert sc.get("run.record_every") == 2
+    # a numpy integer (run.record_every, which main's test used, is gone from the format)
+    sc.set("corridor.path_samples", np.int64(60))
+    assert sc.get("corridor.path_samples") == 60
     sc.set("integrator.kind", "dopri5")
     sc.set("start.position_m", np.array([0.23, 0.20]))
     assert sc.get("start.position_m") == [0.23, 0.20]

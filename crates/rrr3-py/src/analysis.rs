@@ -43,7 +43,11 @@ pub fn corridor<'py>(
     let (c, map) = py
         .detach(|| -> Result<_, rrr3_sim::SimError> {
             let c = sc.corridor(&base)?;
-            let (m, mode, r) = (sc.manipulator()?, sc.manipulator.working_mode, sc.reference(&base)?);
+            let (m, mode, r) = (
+                sc.manipulator()?,
+                sc.manipulator.working_mode,
+                sc.reference(&base)?,
+            );
             let prof = &c.coarse.profile;
             let (lo, hi) = prof.iter().map(|p| p.alpha_rad).fold(
                 (-std::f64::consts::PI, std::f64::consts::PI),
