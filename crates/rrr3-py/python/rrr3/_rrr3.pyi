@@ -18,30 +18,59 @@ from __future__ import annotations
 
 import os
 from typing import (Any, Callable, Dict, Iterator, List, Literal, Optional, Sequence, Tuple,
-                    Union, overload)
+                    Union, final, overload)
 
 import numpy as np
 import numpy.typing as npt
 
 from rrr3._types import IkBatch
 
-ArrayLike = Union[npt.ArrayLike, Sequence[float]]
+__all__ = [
+    "CSV_COLUMNS",
+    "Configuration",
+    "Manipulator",
+    "Model",
+    "Multipliers",
+    "Reduced",
+    "RunResult",
+    "Scenario",
+    "__version__",
+    "_bench_forward_dynamics",
+    "_design",
+    "_design_evaluate",
+    "_grid_len",
+    "_sweep",
+    "corridor",
+    "det_j_eta_phi",
+    "dp_dtheta",
+    "ds_dtheta",
+    "fk_all",
+    "follow_branch",
+    "ik",
+    "j1",
+    "j_phi_theta",
+    "j_q_theta",
+    "s_map",
+]
+
+_ArrayLike = Union[npt.ArrayLike, Sequence[float]]
 #: A configuration argument: a solved ``Configuration`` or the 7-vector q.
-QLike = Union["Configuration", ArrayLike]
-Float1 = npt.NDArray[np.float64]
-Float2 = npt.NDArray[np.float64]
+_QLike = Union["Configuration", _ArrayLike]
+_Float1 = npt.NDArray[np.float64]
+_Float2 = npt.NDArray[np.float64]
 #: An array of any shape (a batch's leading shape (...) with the result's trailing one).
-FloatN = npt.NDArray[np.float64]
-#: One point: a flat sequence of numbers (a 1-D array is typed as an ``ArrayLike`` below).
-Point = Sequence[float]
+_FloatN = npt.NDArray[np.float64]
+#: One point: a flat sequence of numbers (a 1-D array is typed as an ``_ArrayLike`` below).
+_Point = Sequence[float]
 #: A batch: an array of shape (..., k) of two or more dimensions, or nested sequences.
-Points = Union[npt.NDArray[np.float64], Sequence[Sequence[float]], Sequence[npt.ArrayLike]]
+_Points = Union[npt.NDArray[np.float64], Sequence[Sequence[float]], Sequence[npt.ArrayLike]]
 
 CSV_COLUMNS: List[str]
 """The columns of ``timeseries.csv`` (and of ``RunResult``), in order."""
 
 __version__: str
 
+@final
 class Manipulator:
     """The mechanism: base pivots, platform, link lengths, masses and inertias."""
 
@@ -55,28 +84,28 @@ class Manipulator:
         or the keys of that table alone. Omitted keys take the paper's values; unknown keys
         and bad values raise ``ScenarioError`` naming the key."""
     @property
-    def base_m(self) -> Float2:
+    def base_m(self) -> _Float2:
         """Base pivots b1, b2, b3 (3×2), metres."""
     @property
     def platform_side_m(self) -> float:
         """Platform side a, metres."""
     @property
-    def active_length_m(self) -> Float1:
+    def active_length_m(self) -> _Float1:
         """Active link lengths l1..l3, metres."""
     @property
-    def passive_length_m(self) -> Float1:
+    def passive_length_m(self) -> _Float1:
         """Passive link lengths r1..r3, metres."""
     @property
-    def active_mass_kg(self) -> Float1:
+    def active_mass_kg(self) -> _Float1:
         """Active link masses, kg (uniform rods: mass centre at l/2)."""
     @property
-    def active_inertia_kg_m2(self) -> Float1:
+    def active_inertia_kg_m2(self) -> _Float1:
         """Active link inertias about their mass centres, kg·m²."""
     @property
-    def passive_mass_kg(self) -> Float1:
+    def passive_mass_kg(self) -> _Float1:
         """Passive link masses, kg (uniform rods: mass centre at r/2)."""
     @property
-    def passive_inertia_kg_m2(self) -> Float1:
+    def passive_inertia_kg_m2(self) -> _Float1:
         """Passive link inertias about their mass centres, kg·m²."""
     @property
     def platform_mass_kg(self) -> float:
@@ -85,31 +114,32 @@ class Manipulator:
     def platform_inertia_kg_m2(self) -> float:
         """Platform inertia about its centroid, kg·m²."""
     @property
-    def vertices_local_m(self) -> Float2:
+    def vertices_local_m(self) -> _Float2:
         """Platform vertices p1, p2, p3 in the platform frame (3×2; p1 at the origin, p1→p2
         along x), metres."""
     @property
-    def centroid_local_m(self) -> Float1:
+    def centroid_local_m(self) -> _Float1:
         """The platform centroid in the platform frame, metres."""
 
+@final
 class Configuration:
     """A configuration q = (θ1, θ2, θ3, φ1, φ2, φ3, α): absolute angles, radians."""
 
-    def __init__(self, theta: ArrayLike, phi: ArrayLike, alpha: float) -> None: ...
+    def __new__(cls, theta: _ArrayLike, phi: _ArrayLike, alpha: float) -> Configuration: ...
     @staticmethod
-    def from_q(q: ArrayLike) -> Configuration:
+    def from_q(q: _ArrayLike) -> Configuration:
         """From the 7-vector q = (θ1, θ2, θ3, φ1, φ2, φ3, α)."""
     @property
-    def theta(self) -> Float1:
+    def theta(self) -> _Float1:
         """Active joint angles θ1..θ3 (absolute), radians."""
     @property
-    def phi(self) -> Float1:
+    def phi(self) -> _Float1:
         """Passive link angles φ1..φ3 (absolute), radians."""
     @property
     def alpha(self) -> float:
         """Platform orientation α, radians."""
     @property
-    def q(self) -> Float1:
+    def q(self) -> _Float1:
         """The 7-vector q."""
     @property
     def s(self) -> float:
@@ -123,11 +153,11 @@ class Configuration:
         """max|η(q)|, metres."""
 
 @overload
-def ik(manipulator: Manipulator, pose: Point, mode: str = "+-+") -> Configuration: ...
+def ik(manipulator: Manipulator, pose: _Point, mode: str = "+-+") -> Configuration: ...
 @overload
 def ik(manipulator: Manipulator, pose: Sequence[Sequence[float]], mode: str = "+-+") -> IkBatch: ...
 @overload
-def ik(manipulator: Manipulator, pose: ArrayLike,
+def ik(manipulator: Manipulator, pose: _ArrayLike,
        mode: str = "+-+") -> Union[Configuration, IkBatch]:
     """Inverse kinematics of ``pose = (x_m, y_m, alpha_rad)`` in working mode ``mode``
     (closed form).
@@ -140,16 +170,16 @@ def ik(manipulator: Manipulator, pose: ArrayLike,
     released, over every core from 8192 poses on."""
 
 @overload
-def fk_all(manipulator: Manipulator, theta: Point) -> List[Configuration]: ...
+def fk_all(manipulator: Manipulator, theta: _Point) -> List[Configuration]: ...
 @overload
 def fk_all(manipulator: Manipulator, theta: Sequence[Sequence[float]]) -> List[Any]: ...
 @overload
 def fk_all(manipulator: Manipulator,
-           theta: ArrayLike) -> Union[List[Configuration], List[Any]]:
+           theta: _ArrayLike) -> Union[List[Configuration], List[Any]]:
     """Every real assembly mode for active angles ``theta``, sorted by α. θ of shape
     (..., 3) gives nested lists over the leading shape (as ``ndarray.tolist`` nests them),
     one ``List[Configuration]`` per θ; a θ with a NaN has the empty list."""
-def follow_branch(manipulator: Manipulator, start: QLike, theta: ArrayLike) -> Configuration:
+def follow_branch(manipulator: Manipulator, start: _QLike, theta: _ArrayLike) -> Configuration:
     """Branch-following FK from the solved ``start`` to active angles ``theta``. Raises
     ``SingularError``, ``BranchJumpError`` or ``NotConvergedError``."""
 
@@ -157,39 +187,40 @@ def follow_branch(manipulator: Manipulator, start: QLike, theta: ArrayLike) -> C
 #: given) or q of shape (..., 7) (the leading shape is prepended; NaN where a row has a NaN
 #: or is singular; a finite row that does not close the loop raises ``ValueError`` with its
 #: index).
-def j_phi_theta(manipulator: Manipulator, q: Union[QLike, Points]) -> FloatN:
+def j_phi_theta(manipulator: Manipulator, q: Union[_QLike, _Points]) -> _FloatN:
     """Jφθ = −Jηφ⁻¹·Jηθ (4×3, eq. 12). Raises ``SingularError`` for |S| < 1e-10 (one q)."""
 
-def j_q_theta(manipulator: Manipulator, q: Union[QLike, Points]) -> FloatN:
+def j_q_theta(manipulator: Manipulator, q: Union[_QLike, _Points]) -> _FloatN:
     """Jqθ = [I; Jφθ] (7×3, eq. 13): q̇ = Jqθ·θ̇."""
 
-def j1(manipulator: Manipulator, q: Union[QLike, Points]) -> FloatN:
+def j1(manipulator: Manipulator, q: Union[_QLike, _Points]) -> _FloatN:
     """J1 = ∂r1/∂θ (2×3, eq. 29): the platform centroid's velocity per active rate."""
 
-def dp_dtheta(manipulator: Manipulator, q: Union[QLike, Points],
-              potential: str = "det") -> FloatN:
+def dp_dtheta(manipulator: Manipulator, q: Union[_QLike, _Points],
+              potential: str = "det") -> _FloatN:
     """∂P/∂θ (3,) of the potential (``"det"``: P = |det Jηφ|; ``"s"``: P = |S|)."""
 
-def ds_dtheta(manipulator: Manipulator, q: Union[QLike, Points]) -> FloatN:
+def ds_dtheta(manipulator: Manipulator, q: Union[_QLike, _Points]) -> _FloatN:
     """∂S/∂θ (3,)."""
 
 @overload
-def det_j_eta_phi(manipulator: Manipulator, q: Union[Configuration, Point]) -> float: ...
+def det_j_eta_phi(manipulator: Manipulator, q: Union[Configuration, _Point]) -> float: ...
 @overload
-def det_j_eta_phi(manipulator: Manipulator, q: Sequence[Sequence[float]]) -> FloatN: ...
+def det_j_eta_phi(manipulator: Manipulator, q: Sequence[Sequence[float]]) -> _FloatN: ...
 @overload
-def det_j_eta_phi(manipulator: Manipulator, q: ArrayLike) -> Union[float, FloatN]:
+def det_j_eta_phi(manipulator: Manipulator, q: _ArrayLike) -> Union[float, _FloatN]:
     """det Jηφ (= −a·r1·r2·r3·S, eq. 36) of any q; q of shape (..., 7) gives (...)."""
 
+@final
 class Reduced:
     """The reduced model Mθ·θ̈ + Cθ·θ̇ = τ at one state (eq. 26); unpacks as
     ``m_theta, c_theta_theta_dot``."""
 
     @property
-    def m_theta(self) -> Float2:
+    def m_theta(self) -> _Float2:
         """Mθ = Jqθᵀ·M·Jqθ (3×3), kg·m²."""
     @property
-    def c_theta_theta_dot(self) -> Float1:
+    def c_theta_theta_dot(self) -> _Float1:
         """Cθ·θ̇ (3,), N·m."""
     @property
     def s(self) -> float:
@@ -197,69 +228,72 @@ class Reduced:
     @property
     def positive_definite(self) -> bool:
         """Whether Mθ is numerically positive definite."""
-    def forward(self, tau: ArrayLike) -> Float1:
+    def forward(self, tau: _ArrayLike) -> _Float1:
         """θ̈ = Mθ⁻¹·(τ − Cθ·θ̇), rad/s²."""
-    def inverse(self, theta_ddot: ArrayLike) -> Float1:
+    def inverse(self, theta_ddot: _ArrayLike) -> _Float1:
         """τ = Mθ·θ̈ + Cθ·θ̇, N·m."""
-    def __iter__(self) -> Iterator[Float2]: ...
+    def __iter__(self) -> Iterator[_Float2]: ...
 
+@final
 class Multipliers:
     """The multiplier form's solution (eq. 21) at one state."""
 
     @property
-    def q_ddot(self) -> Float1:
+    def q_ddot(self) -> _Float1:
         """q̈ (7,)."""
     @property
-    def theta_ddot(self) -> Float1:
+    def theta_ddot(self) -> _Float1:
         """θ̈ (3,)."""
     @property
-    def lambda_n(self) -> Float1:
+    def lambda_n(self) -> _Float1:
         """λ = (λ12, λ34) (4,), newtons, in M·q̈ + C·q̇ = τ_q + Jηqᵀ·λ."""
     @property
-    def joint_force_on_platform_n(self) -> Float2:
+    def joint_force_on_platform_n(self) -> _Float2:
         """Force on the platform at p1, p2, p3 (3×2, rows = vertices) from the leg attached
         there, newtons, world frame."""
     @property
     def platform_leg(self) -> int:
         """The leg (1-based) whose vertex force comes from the platform's Newton equation."""
 
+@final
 class Model:
     """The dynamic model: seven rigid bodies on q = (θ, φ, α) closed by η(q) = 0; no
     gravity. ``q`` arguments are a ``Configuration`` or a 7-vector (θ alone does not fix the
     state: up to six assembly modes share it); solved ones are checked (max|η| ≤ 1e-9 m)."""
 
-    def __init__(self, manipulator: Manipulator, platform_leg: int = 1) -> None: ...
+    def __new__(cls, manipulator: Manipulator, platform_leg: int = 1) -> Model: ...
     @staticmethod
     def paper() -> Model: ...
     @property
     def manipulator(self) -> Manipulator: ...
     @property
     def platform_leg(self) -> int: ...
-    def mass_matrix(self, q: QLike) -> Float2:
+    def mass_matrix(self, q: _QLike) -> _Float2:
         """M(q) (7×7, eq. 17) in q's order."""
-    def coriolis(self, q: QLike, q_dot: ArrayLike) -> Float1:
+    def coriolis(self, q: _QLike, q_dot: _ArrayLike) -> _Float1:
         """C(q, q̇)·q̇ (7,)."""
-    def reduced(self, q: QLike, theta_dot: ArrayLike) -> Reduced:
+    def reduced(self, q: _QLike, theta_dot: _ArrayLike) -> Reduced:
         """Mθ and Cθ·θ̇ at (q, θ̇) (eq. 26)."""
-    def forward_dynamics(self, q: Union[QLike, Points], theta_dot: ArrayLike,
-                         tau: ArrayLike) -> FloatN:
+    def forward_dynamics(self, q: Union[_QLike, _Points], theta_dot: _ArrayLike,
+                         tau: _ArrayLike) -> _FloatN:
         """θ̈ = Mθ⁻¹·(τ − Cθ·θ̇) (3,). Raises ``SingularError`` near S = 0. Batches: q
         (..., 7), θ̇ (..., 3), τ (..., 3) broadcast by numpy's rule to θ̈ (..., 3), NaN where
         a row is singular or has a non-finite input."""
-    def inverse_dynamics(self, q: QLike, theta_dot: ArrayLike,
-                         theta_ddot: ArrayLike) -> Float1:
+    def inverse_dynamics(self, q: _QLike, theta_dot: _ArrayLike,
+                         theta_ddot: _ArrayLike) -> _Float1:
         """τ = Mθ·θ̈ + Cθ·θ̇ (3,)."""
-    def multipliers(self, q: QLike, theta_dot: ArrayLike, tau: ArrayLike) -> Multipliers:
+    def multipliers(self, q: _QLike, theta_dot: _ArrayLike, tau: _ArrayLike) -> Multipliers:
         """The KKT solve of eq. 21: q̈, λ and the joint forces on the platform."""
-    def energy(self, q: QLike, theta_dot: ArrayLike) -> float:
+    def energy(self, q: _QLike, theta_dot: _ArrayLike) -> float:
         """Kinetic energy ½·θ̇ᵀ·Mθ·θ̇, joules."""
 
+@final
 class RunResult:
     """The result of ``Scenario.run()``: ``result[column]`` is a float64 array for every
     column of ``timeseries.csv``; ``summary`` is the ``summary.json`` dict."""
 
-    def __getitem__(self, name: str) -> Float1: ...
-    def __contains__(self, name: str) -> bool: ...
+    def __getitem__(self, name: str, /) -> _Float1: ...
+    def __contains__(self, name: str, /) -> bool: ...
     def __len__(self) -> int: ...
     def __iter__(self) -> Iterator[str]: ...
     @property
@@ -294,8 +328,8 @@ class RunResult:
         ``"no_corridor"`` or ``"interrupted"``."""
     @property
     def stop_detail(self) -> str: ...
-    def to_dict(self) -> Dict[str, Float1]: ...
-    def to_numpy(self) -> Float2:
+    def to_dict(self) -> Dict[str, _Float1]: ...
+    def to_numpy(self) -> _Float2:
         """All columns as one (rows × 27) array."""
     def to_pandas(self) -> Any:
         """A ``pandas.DataFrame`` of the columns (needs pandas)."""
@@ -303,6 +337,7 @@ class RunResult:
         """``timeseries.csv``, ``summary.json``, ``scenario.toml`` as ``rrr3 run`` writes them."""
     def write_csv(self, path: Union[str, os.PathLike]) -> None: ...
 
+@final
 class Scenario:
     """A scenario file's contents: mechanism, working mode, path, controller and gains,
     integrator, control rate, duration."""
@@ -336,12 +371,14 @@ class Scenario:
     def run(self) -> RunResult:
         """Run it (GIL released). A run that stops early is a result, not an exception."""
     def copy(self) -> Scenario: ...
+    def __copy__(self) -> Scenario: ...
+    def __deepcopy__(self, _memo: Any) -> Scenario: ...
 
 def _sweep(scenario: Scenario, axes: Sequence[Tuple[str, Sequence[Any]]],
            shard_index: int = 0, shard_count: int = 1,
            threads: int = 0) -> List[Dict[str, Any]]: ...
 
-def _bench_forward_dynamics(model: Model, q: QLike, theta_dot: ArrayLike, tau: ArrayLike,
+def _bench_forward_dynamics(model: Model, q: _QLike, theta_dot: _ArrayLike, tau: _ArrayLike,
                             n: int) -> float:
     """For benches/python_overhead.py: the mean time, seconds, of forward_dynamics' work in
     a Rust loop of n."""
@@ -369,7 +406,7 @@ def corridor(scenario: Scenario, max_turn_rad_per_m: Optional[float] = None) -> 
     NaN where blocked). ``max_turn_rad_per_m`` overrides ``corridor.max_turn_rad_per_m``.
     Raises ``ScenarioError`` naming a bad key."""
 
-def s_map(manipulator: Manipulator, mode: str, xs: ArrayLike, ys: ArrayLike,
+def s_map(manipulator: Manipulator, mode: str, xs: _ArrayLike, ys: _ArrayLike,
           alpha: float) -> npt.NDArray[np.float64]:
     """S at centroids (xs, ys) (arrays of one shape) at orientation alpha in working mode
     ``mode``; NaN where out of reach. The shape of xs."""
