@@ -1051,7 +1051,7 @@ fn the_three_evaluations_agree_on_the_s_threshold() {
 
 /// `Model::dmass_dq` with a coordinate index past the seventh is a panic that says so (issue
 /// 20: it gave silent zeros, which a Christoffel sum over a wrong range would take as a
-/// valid term). Caught here with `catch_unwind` (the house has no `#[should_panic]`).
+/// valid term). Caught here with `catch_unwind`, so the test asserts the message it panics with.
 #[test]
 fn dmass_dq_past_the_seventh_coordinate_panics_with_a_message() {
     let model = Model::paper();
