@@ -133,3 +133,15 @@ fn every_design_field_is_on_the_page() {
         .collect();
     assert_eq!(missing(&page, cols), Vec::<&str>::new(), "evaluations.csv");
 }
+
+#[test]
+fn every_status_and_stop_reason_is_on_the_page() {
+    let page = page();
+    let status: Vec<&str> = rrr3::sim::Outcome::ALL.map(|o| o.as_str()).to_vec();
+    assert_eq!(missing(&page, status), Vec::<&str>::new(), "status");
+    assert_eq!(
+        missing(&page, rrr3::sim::StopReason::TAGS.iter().copied()),
+        Vec::<&str>::new(),
+        "stop_reason"
+    );
+}
