@@ -248,15 +248,19 @@ pub(crate) fn cmd_design(a: &DesignArgs) -> Result<ExitCode> {
     Ok(ExitCode::from(1))
 }
 
+/// A robot of the figures: its label, scenario, parts, corridor (first task) and start.
+struct Drawn {
+    label: String,
+    scenario: Scenario,
+    parts: crate::common::ScenarioParts,
+    corridor: rrr3_analysis::Corridor,
+    start: rrr3_geometry::Configuration,
+}
+
 /// The figures: the corridor maps of the baseline and the best design side by side (first
 /// task, one colour scale), the two robots at the start pose, and the Pareto front when a
 /// secondary objective was asked.
 fn write_figures(dir: &Path, p: &Problem, run: &DesignRun) -> Result<()> {
-    use crate::common::ScenarioParts;
-    use rrr3_plot::{
-        CorridorPanel, DesignPareto, DesignRobot, DesignRobots, Formats, PathMapSpec,
-        corridor_map_spec, write_corridor_pair, write_design_pareto, write_design_robots,
-    };
     let task = &p.tasks()[0];
     let mut robots: Vec<(String, Scenario)> = vec![(
         format!("baseline: m* = {:.4}", run.baseline.margin),
@@ -268,53 +272,70 @@ fn write_figures(dir: &Path, p: &Problem, run: &DesignRun) -> Result<()> {
             p.candidate(&b.values)?,
         ));
     }
-    let mut built = Vec::new();
-    for (label, sc) in &robots {
-        let parts = ScenarioParts::of(sc, &task.base_dir)?;
-        let c = sc.corridor(&task.base_dir)?;
-        let start = *sc.build(&task.base_dir)?.start();
-        built.push((label.clone(), parts, c, start));
+    let drawn = robots
+        .into_iter()
+        .map(|(label, scenario)| {
+            Ok(Drawn {
+                parts: crate::common::ScenarioParts::of(&scenario, &task.base_dir)?,
+                corridor: scenario.corridor(&task.base_dir)?,
+                start: *scenario.build(&task.base_dir)?.start(),
+                label,
+                scenario,
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    if let [baseline, best] = drawn.as_slice() {
+        write_corridor_maps(dir, baseline, best)?;
     }
-    if built.len() == 2 {
-        // One α range for both maps: the union of each one's.
-        let specs: Vec<PathMapSpec> = built
-            .iter()
-            .map(|(_, _, c, _)| corridor_map_spec(&c.coarse, None))
-            .collect();
-        let lo = specs
-            .iter()
-            .map(|s| s.alpha_range_rad.0)
-            .fold(f64::INFINITY, f64::min);
-        let hi = specs
-            .iter()
-            .map(|s| s.alpha_range_rad.1)
-            .fold(f64::NEG_INFINITY, f64::max);
-        let mut maps = Vec::new();
-        for ((_, parts, _, _), spec) in built.iter().zip(&specs) {
-            let spec = PathMapSpec {
-                alpha_range_rad: (lo, hi),
-                ..*spec
-            };
-            maps.push(rrr3_analysis::path_map_degrees(
-                &parts.manipulator,
-                parts.mode,
-                &parts.reference,
-                &spec,
-            )?);
-        }
-        let panel = |k: usize| {
-            let (label, parts, c, _) = &built[k];
-            let sc = &robots[k].1;
-            let mut ctx = parts.context(sc);
-            ctx.scenario_name = label;
-            CorridorPanel {
-                ctx,
-                corridor: &c.coarse,
-                map: &maps[k],
-            }
+    write_robots(dir, p, &drawn)?;
+    if let Some(o) = p.objectives().first().copied() {
+        write_pareto(dir, p, run, o)?;
+    }
+    Ok(())
+}
+
+/// `corridor_maps.png`: the two corridors side by side, over one α range (the union of each
+/// one's) and one colour scale.
+fn write_corridor_maps(dir: &Path, left: &Drawn, right: &Drawn) -> Result<()> {
+    use rrr3_plot::{CorridorPanel, Formats, PathMapSpec, corridor_map_spec, write_corridor_pair};
+    let specs = [left, right].map(|d| corridor_map_spec(&d.corridor.coarse, None));
+    let lo = specs[0].alpha_range_rad.0.min(specs[1].alpha_range_rad.0);
+    let hi = specs[0].alpha_range_rad.1.max(specs[1].alpha_range_rad.1);
+    let map = |d: &Drawn, spec: &PathMapSpec| {
+        let spec = PathMapSpec {
+            alpha_range_rad: (lo, hi),
+            ..*spec
         };
-        write_corridor_pair(dir, "corridor_maps", panel(0), panel(1), Formats::PNG)?;
+        rrr3_analysis::path_map_degrees(
+            &d.parts.manipulator,
+            d.parts.mode,
+            &d.parts.reference,
+            &spec,
+        )
+    };
+    let maps = [map(left, &specs[0])?, map(right, &specs[1])?];
+    fn panel<'a>(d: &'a Drawn, map: &'a rrr3_plot::PathMapDegrees) -> CorridorPanel<'a> {
+        let mut ctx = d.parts.context(&d.scenario);
+        ctx.scenario_name = &d.label;
+        CorridorPanel {
+            ctx,
+            corridor: &d.corridor.coarse,
+            map,
+        }
     }
+    write_corridor_pair(
+        dir,
+        "corridor_maps",
+        panel(left, &maps[0]),
+        panel(right, &maps[1]),
+        Formats::PNG,
+    )?;
+    Ok(())
+}
+
+/// `design_robots.png`: the robots at the first task's start pose, with every task's path.
+fn write_robots(dir: &Path, p: &Problem, drawn: &[Drawn]) -> Result<()> {
+    use rrr3_plot::{DesignRobot, DesignRobots, Formats, write_design_robots};
     let paths = p
         .tasks()
         .iter()
@@ -329,58 +350,64 @@ fn write_figures(dir: &Path, p: &Problem, run: &DesignRun) -> Result<()> {
     write_design_robots(
         dir,
         &DesignRobots {
-            title: format!("rrr3 design: the robots at the start pose of {}", task.name),
-            robots: built
+            title: format!(
+                "rrr3 design: the robots at the start pose of {}",
+                p.tasks()[0].name
+            ),
+            robots: drawn
                 .iter()
-                .map(|(label, parts, _, c)| DesignRobot {
-                    label: label.clone(),
-                    manipulator: &parts.manipulator,
-                    config: *c,
+                .map(|d| DesignRobot {
+                    label: d.label.clone(),
+                    manipulator: &d.parts.manipulator,
+                    config: d.start,
                 })
                 .collect(),
             paths,
         },
         Formats::PNG,
     )?;
-    if let Some(o) = p.objectives().first().copied() {
-        let pt = |e: &Evaluation| o.of(e).map(|v| (e.margin, v));
-        let baseline_pt = match o {
-            rrr3_design::Objective::Torque => {
-                p.baseline_peak_torque().map(|t| (run.baseline.margin, t))
-            }
-            _ => pt(&run.baseline),
-        };
-        write_design_pareto(
-            dir,
-            &DesignPareto {
-                title: format!("rrr3 design: margin against {}", o.label()),
-                subtitle: format!(
-                    "{} designs over {}; tasks: {}",
-                    run.evaluations.len(),
+    Ok(())
+}
+
+/// `design_pareto.png`: the margin against the first secondary objective, every design with
+/// a corridor, the front, the baseline and the best.
+fn write_pareto(dir: &Path, p: &Problem, run: &DesignRun, o: rrr3_design::Objective) -> Result<()> {
+    use rrr3_plot::{DesignPareto, Formats, write_design_pareto};
+    let pt = |e: &Evaluation| o.of(e).map(|v| (e.margin, v));
+    let baseline_pt = match o {
+        rrr3_design::Objective::Torque => {
+            p.baseline_peak_torque().map(|t| (run.baseline.margin, t))
+        }
+        _ => pt(&run.baseline),
+    };
+    let names = |it: Vec<&str>| it.join(", ");
+    write_design_pareto(
+        dir,
+        &DesignPareto {
+            title: format!("rrr3 design: margin against {}", o.label()),
+            subtitle: format!(
+                "{} designs over {}; tasks: {}",
+                run.evaluations.len(),
+                names(
                     p.vars()
                         .iter()
                         .map(|v| v.name().trim_start_matches("manipulator."))
-                        .collect::<Vec<_>>()
-                        .join(", "),
-                    p.tasks()
-                        .iter()
-                        .map(|t| t.name.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", ")
+                        .collect()
                 ),
-                objective_label: o.label().to_string(),
-                designs: run
-                    .evaluations
-                    .iter()
-                    .filter(|e| e.margin > 0.0)
-                    .filter_map(pt)
-                    .collect(),
-                front: run.pareto.iter().filter_map(pt).collect(),
-                baseline: baseline_pt,
-                best: run.best().and_then(pt),
-            },
-            Formats::PNG,
-        )?;
-    }
+                names(p.tasks().iter().map(|t| t.name.as_str()).collect())
+            ),
+            objective_label: o.label().to_string(),
+            designs: run
+                .evaluations
+                .iter()
+                .filter(|e| e.margin > 0.0)
+                .filter_map(pt)
+                .collect(),
+            front: run.pareto.iter().filter_map(pt).collect(),
+            baseline: baseline_pt,
+            best: run.best().and_then(pt),
+        },
+        Formats::PNG,
+    )?;
     Ok(())
 }
