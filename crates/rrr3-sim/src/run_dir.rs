@@ -204,30 +204,7 @@ fn records_from_lines<S: AsRef<str>>(
         if row.len() != names.len() {
             return Err(bad(i + 1, "wrong number of fields"));
         }
-        let c: [f64; CSV_COLUMNS.len()] = std::array::from_fn(|k| row[idx[k]]);
-        let rec = Record {
-            t_s: c[0],
-            config: Configuration {
-                theta: [c[1], c[2], c[3]].into(),
-                phi: [c[7], c[8], c[9]].into(),
-                alpha: c[10],
-            },
-            theta_dot: [c[4], c[5], c[6]].into(),
-            position_m: [c[11], c[12]],
-            reference_m: [c[13], c[14]],
-            error_m: [c[15], c[16]],
-            s: c[17],
-            det_j_eta_phi: c[18],
-            tau: [c[19], c[20], c[21]].into(),
-            tau_s: [c[22], c[23], c[24]].into(),
-            loop_residual_m: c[25],
-            kinetic_energy_j: c[26],
-            // Not in the file (see `read_timeseries`).
-            tau_cmd: [c[19], c[20], c[21]].into(),
-            saturated: [false; 3],
-            error_est_m: [c[15], c[16]],
-            work_j: 0.0,
-        };
+        let rec = record_of(&std::array::from_fn(|k| row[idx[k]]));
         if n % stride == 0 {
             out.push(rec);
             last = None;
@@ -248,6 +225,34 @@ fn records_from_lines<S: AsRef<str>>(
     }
     out.extend(last);
     Ok(out)
+}
+
+/// A record from one row's values in [`CSV_COLUMNS`] order (see [`read_timeseries`] for the
+/// fields the file does not carry).
+fn record_of(c: &[f64; CSV_COLUMNS.len()]) -> Record {
+    Record {
+        t_s: c[0],
+        config: Configuration {
+            theta: [c[1], c[2], c[3]].into(),
+            phi: [c[7], c[8], c[9]].into(),
+            alpha: c[10],
+        },
+        theta_dot: [c[4], c[5], c[6]].into(),
+        position_m: [c[11], c[12]],
+        reference_m: [c[13], c[14]],
+        error_m: [c[15], c[16]],
+        s: c[17],
+        det_j_eta_phi: c[18],
+        tau: [c[19], c[20], c[21]].into(),
+        tau_s: [c[22], c[23], c[24]].into(),
+        loop_residual_m: c[25],
+        kinetic_energy_j: c[26],
+        // Not in the file (see `read_timeseries`).
+        tau_cmd: [c[19], c[20], c[21]].into(),
+        saturated: [false; 3],
+        error_est_m: [c[15], c[16]],
+        work_j: 0.0,
+    }
 }
 
 #[cfg(test)]
