@@ -10,8 +10,8 @@ use crate::PlotError;
 use crate::colour::{self, AbsBands, SBands};
 use crate::data::RunData;
 use crate::figures::{
-    PathMapFigure, RunContext, Trace, alpha_range_of, check_count, draw_s_map, xy_chart,
-    xy_plot_aspect,
+    PathMapFigure, RunContext, Trace, alpha_range_of, check_count, draw_s_map, map_series,
+    xy_chart, xy_plot_aspect,
 };
 use crate::render::{
     DrawResult, FigureFile, Formats, Painter, colour_bar_s, font, legend_line, line, render,
@@ -79,15 +79,10 @@ impl Painter for XyFigure<'_> {
         (800, 650)
     }
     fn series(&self) -> Vec<String> {
-        let mut v = vec![];
-        if self.map.grid.values.iter().any(|v| v.is_none()) {
-            v.push("unreachable in this mode".to_string());
-        }
-        v.push(if self.map.zero.is_empty() {
-            "S = 0 (singular) (none in view)".into()
-        } else {
-            "S = 0 (singular)".into()
-        });
+        let mut v = map_series(
+            self.map.grid.values.iter().any(|v| v.is_none()),
+            self.map.zero.is_empty(),
+        );
         v.push("the path of the scenario".into());
         v
     }

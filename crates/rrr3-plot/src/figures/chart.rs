@@ -209,3 +209,18 @@ impl Trace<'_> {
         (self.run.status.failed() && n > 0).then(|| self.at(n - 1))
     }
 }
+
+/// The first legend entries of every map of S: the unreachable patch (when the map has
+/// unreachable nodes) and the S = 0 curves (saying so when none is in view).
+pub(crate) fn map_series(unreachable: bool, no_zero_curve: bool) -> Vec<String> {
+    let mut v = Vec::new();
+    if unreachable {
+        v.push("unreachable in this mode".to_string());
+    }
+    v.push(if no_zero_curve {
+        "S = 0 (singular) (none in view)".into()
+    } else {
+        "S = 0 (singular)".into()
+    });
+    v
+}

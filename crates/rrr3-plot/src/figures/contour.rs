@@ -221,15 +221,7 @@ impl Painter for ContourFigure<'_> {
         (800, 650)
     }
     fn series(&self) -> Vec<String> {
-        let mut v = vec![];
-        if self.has_unreachable() {
-            v.push("unreachable in this mode".to_string());
-        }
-        v.push(if self.map.zero.is_empty() {
-            "S = 0 (singular) (none in view)".into()
-        } else {
-            "S = 0 (singular)".into()
-        });
+        let mut v = map_series(self.has_unreachable(), self.map.zero.is_empty());
         v.push("desired path".into());
         if self.at.is_some() {
             v.extend(["trace so far".into(), "current point and platform".into()]);

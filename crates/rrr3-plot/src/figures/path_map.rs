@@ -186,15 +186,7 @@ impl Painter for PathMapFigure<'_> {
         (900, 740)
     }
     fn series(&self) -> Vec<String> {
-        let mut v = vec![];
-        if self.has_unreachable() {
-            v.push("unreachable in this mode".to_string());
-        }
-        v.push(if self.map.zero_deg.is_empty() {
-            "S = 0 (singular) (none in view)".into()
-        } else {
-            "S = 0 (singular)".into()
-        });
+        let mut v = map_series(self.has_unreachable(), self.map.zero_deg.is_empty());
         v.push(format!(
             "fixed α = α0 = {:.1}°",
             self.ctx.alpha0_rad.to_degrees()
