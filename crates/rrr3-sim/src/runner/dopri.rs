@@ -3,6 +3,49 @@
 
 use super::*;
 
+/// The Dormand–Prince 5(4) tableau: nodes, stages (the last row is the fifth-order
+/// solution, first same as last) and the error weights (fifth minus fourth order).
+const C: [f64; 7] = [0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0];
+const A: [[f64; 6]; 7] = [
+    [0.0; 6],
+    [0.2, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
+    [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
+    [
+        19372.0 / 6561.0,
+        -25360.0 / 2187.0,
+        64448.0 / 6561.0,
+        -212.0 / 729.0,
+        0.0,
+        0.0,
+    ],
+    [
+        9017.0 / 3168.0,
+        -355.0 / 33.0,
+        46732.0 / 5247.0,
+        49.0 / 176.0,
+        -5103.0 / 18656.0,
+        0.0,
+    ],
+    [
+        35.0 / 384.0,
+        0.0,
+        500.0 / 1113.0,
+        125.0 / 192.0,
+        -2187.0 / 6784.0,
+        11.0 / 84.0,
+    ],
+];
+const E: [f64; 7] = [
+    71.0 / 57600.0,
+    0.0,
+    -71.0 / 16695.0,
+    71.0 / 1920.0,
+    -17253.0 / 339200.0,
+    22.0 / 525.0,
+    -1.0 / 40.0,
+];
+
 impl Simulation {
     #[allow(
         clippy::too_many_arguments,
@@ -17,50 +60,10 @@ impl Simulation {
         mut y: State,
         mut cur: Stage,
         rec: &mut Recorder<'_>,
-        counts: &mut (usize, usize, usize),
+        counts: &mut StepCounts,
         progress: &mut dyn FnMut(f64),
         interrupted: &dyn Fn() -> bool,
     ) -> Result<StopReason, SimError> {
-        const C: [f64; 7] = [0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0];
-        const A: [[f64; 6]; 7] = [
-            [0.0; 6],
-            [0.2, 0.0, 0.0, 0.0, 0.0, 0.0],
-            [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
-            [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
-            [
-                19372.0 / 6561.0,
-                -25360.0 / 2187.0,
-                64448.0 / 6561.0,
-                -212.0 / 729.0,
-                0.0,
-                0.0,
-            ],
-            [
-                9017.0 / 3168.0,
-                -355.0 / 33.0,
-                46732.0 / 5247.0,
-                49.0 / 176.0,
-                -5103.0 / 18656.0,
-                0.0,
-            ],
-            [
-                35.0 / 384.0,
-                0.0,
-                500.0 / 1113.0,
-                125.0 / 192.0,
-                -2187.0 / 6784.0,
-                11.0 / 84.0,
-            ],
-        ];
-        const E: [f64; 7] = [
-            71.0 / 57600.0,
-            0.0,
-            -71.0 / 16695.0,
-            71.0 / 1920.0,
-            -17253.0 / 339200.0,
-            22.0 / 525.0,
-            -1.0 / 40.0,
-        ];
         let t_end = self.settings.duration_s;
         let breaks = self.reference.breakpoints();
         let period = self.sample_period();
@@ -95,7 +98,6 @@ impl Simulation {
             if clipped {
                 hs = limit - t;
             }
-            let q0 = cur.hint();
             let hold = held.as_ref();
             let at_sample_drive = match &line {
                 Some(l) => Drive::Delayed(l.front()),
@@ -114,57 +116,28 @@ impl Simulation {
             // continuous control, they share the reference.
             let new_ref = (new_side == Side::Right && hold.is_none())
                 .then(|| self.reference.at_side(t + C[6] * hs, Side::Right));
-            let mut k: [State; 7] = [cur.parts.deriv; 7];
-            let mut failed: Option<StopReason> = None;
-            for i in 1..7 {
-                let mut yi = y;
-                for j in 0..i {
-                    yi += k[j] * (hs * A[i][j]);
+            let trial = self.dopri_trial(
+                (t, hs),
+                &y,
+                cur,
+                next,
+                hold,
+                (new_side, new_ref.as_ref()),
+                (rtol, atol),
+            );
+            counts.evaluations += 6;
+            let (y_new, err) = match trial {
+                Ok(r) => r,
+                Err(stop) => {
+                    // A failed stage: retry smaller; give up below h_min.
+                    h = hs * 0.25;
+                    counts.rejected += 1;
+                    if h < h_min {
+                        return Ok(stop);
+                    }
+                    continue;
                 }
-                let ti = t + C[i] * hs;
-                let target = match (&new_ref, i) {
-                    (Some(r), 5 | 6) => Target::Known(r),
-                    (_, 6) => Target::At(new_side),
-                    _ => Target::At(Side::Right),
-                };
-                // Inner stages rotate the step start's trig and keep their derivative only.
-                // The last stage is the new point: its trig is fresh, it is built in `next`.
-                let done = if i < 6 {
-                    self.derivative(ti, &yi, q0, hold, target, &mut next.eval)
-                        .map(|d| k[i] = d)
-                } else {
-                    self.stage_into(ti, &yi, q0, Drive::of(hold), false, target, next)
-                        .map(|()| k[i] = next.parts.deriv)
-                };
-                if let Err(stop) = done {
-                    failed = Some(stop);
-                    break;
-                }
-            }
-            counts.2 += 6;
-            if let Some(stop) = failed {
-                // A failed stage: retry smaller; give up below h_min.
-                h = hs * 0.25;
-                counts.1 += 1;
-                if h < h_min {
-                    return Ok(stop);
-                }
-                continue;
-            }
-            let mut y_new = y;
-            for j in 0..6 {
-                y_new += k[j] * (hs * A[6][j]);
-            }
-            let mut err = 0.0;
-            for c in 0..7 {
-                let mut e = 0.0;
-                for j in 0..7 {
-                    e += E[j] * k[j][c];
-                }
-                let sc = atol + rtol * y[c].abs().max(y_new[c].abs());
-                err += (hs * e / sc).powi(2);
-            }
-            let err = (err / 7.0).sqrt();
+            };
             let factor = if err == 0.0 {
                 5.0
             } else {
@@ -174,7 +147,7 @@ impl Simulation {
                 t += hs;
                 y = y_new;
                 std::mem::swap(&mut cur, &mut next);
-                counts.0 += 1;
+                counts.accepted += 1;
                 if let Some(p) = period
                     && t >= next_sample - 1e-12
                 {
@@ -184,7 +157,7 @@ impl Simulation {
                         Ok(s) => *cur = s,
                         Err(stop) => return Ok(stop),
                     }
-                    counts.2 += 1;
+                    counts.evaluations += 1;
                     if let Some(l) = &mut line
                         && cur.parts.fresh
                     {
@@ -202,7 +175,7 @@ impl Simulation {
                         Ok(s) => *cur = s,
                         Err(stop) => return Ok(stop),
                     }
-                    counts.2 += 1;
+                    counts.evaluations += 1;
                 }
                 let on_grid = t >= next_out - 1e-12 || t >= t_end - 1e-12;
                 rec.step(self.record(t, &y, cur), on_grid)?;
@@ -218,7 +191,7 @@ impl Simulation {
                     hs * factor
                 };
             } else {
-                counts.1 += 1;
+                counts.rejected += 1;
                 h = hs * factor;
                 // A clipped step was stretched to its limit: retry at most half of it, so
                 // that the stretch cannot give back the same rejected step for ever.
@@ -231,5 +204,58 @@ impl Simulation {
             }
         }
         Ok(StopReason::Completed)
+    }
+
+    /// One trial step of Dormand–Prince from `(t, y)` (its stage `cur`) of size `hs`: the six
+    /// new stages (the last, the new point, is built in `next`), the fifth-order solution and
+    /// the error norm (RMS over the state of the estimate scaled by `atol + rtol·|y|`). `new`
+    /// is the new point's side of a breakpoint and, when known, its reference. A stage that
+    /// fails gives its stop reason.
+    fn dopri_trial(
+        &self,
+        (t, hs): (f64, f64),
+        y: &State,
+        cur: &Stage,
+        next: &mut Stage,
+        hold: Option<&Held>,
+        (new_side, new_ref): (Side, Option<&RefPoint>),
+        (rtol, atol): (f64, f64),
+    ) -> Result<(State, f64), StopReason> {
+        let q0 = cur.hint();
+        let mut k: [State; 7] = [cur.parts.deriv; 7];
+        for i in 1..7 {
+            let mut yi = *y;
+            for j in 0..i {
+                yi += k[j] * (hs * A[i][j]);
+            }
+            let ti = t + C[i] * hs;
+            let target = match (new_ref, i) {
+                (Some(r), 5 | 6) => Target::Known(r),
+                (_, 6) => Target::At(new_side),
+                _ => Target::At(Side::Right),
+            };
+            // Inner stages rotate the step start's trig and keep their derivative only.
+            // The last stage is the new point: its trig is fresh, it is built in `next`.
+            if i < 6 {
+                k[i] = self.derivative(ti, &yi, q0, hold, target, &mut next.eval)?;
+            } else {
+                self.stage_into(ti, &yi, q0, Drive::of(hold), false, target, next)?;
+                k[i] = next.parts.deriv;
+            }
+        }
+        let mut y_new = *y;
+        for j in 0..6 {
+            y_new += k[j] * (hs * A[6][j]);
+        }
+        let mut err = 0.0;
+        for c in 0..7 {
+            let mut e = 0.0;
+            for j in 0..7 {
+                e += E[j] * k[j][c];
+            }
+            let sc = atol + rtol * y[c].abs().max(y_new[c].abs());
+            err += (hs * e / sc).powi(2);
+        }
+        Ok((y_new, (err / 7.0).sqrt()))
     }
 }

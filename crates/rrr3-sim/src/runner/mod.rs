@@ -244,6 +244,16 @@ impl Simulation {
     }
 }
 
+/// What an integration counted: accepted steps, rejected steps (adaptive: a step whose
+/// error was too large, or one whose stage failed and was retried smaller), and derivative
+/// evaluations.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+struct StepCounts {
+    accepted: usize,
+    rejected: usize,
+    evaluations: usize,
+}
+
 /// The integration's wall clock. `std::time::Instant::now` panics on
 /// wasm32-unknown-unknown, which has no clock in std: without the `wall-clock` feature (on by
 /// default; the WebAssembly build leaves it off and times the run in JavaScript) nothing is

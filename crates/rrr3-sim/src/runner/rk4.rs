@@ -143,7 +143,7 @@ impl Simulation {
         mut y: State,
         mut cur: Stage,
         rec: &mut Recorder<'_>,
-        counts: &mut (usize, usize, usize),
+        counts: &mut StepCounts,
         progress: &mut dyn FnMut(f64),
         interrupted: &dyn Fn() -> bool,
     ) -> Result<StopReason, SimError> {
@@ -178,11 +178,11 @@ impl Simulation {
                 Ok(v) => v,
                 Err(stop) => {
                     // A failed step counts its four stages.
-                    counts.2 += 4;
+                    counts.evaluations += 4;
                     return Ok(stop);
                 }
             };
-            counts.2 += evals;
+            counts.evaluations += evals;
             y = y1;
             if let Some(p) = period
                 && sample_now
@@ -198,7 +198,7 @@ impl Simulation {
                 }
             }
             std::mem::swap(&mut cur, &mut next);
-            counts.0 += 1;
+            counts.accepted += 1;
             let on_grid = (k + 1) % stride == 0 || k + 1 == n_steps;
             rec.step(self.record(t1, &y, cur), on_grid)?;
         }

@@ -52,19 +52,18 @@ impl Simulation {
         let expected =
             ((self.settings.duration_s / self.output_step_s()).ceil() as usize).saturating_add(2);
         let mut rec = Recorder::new(sink, keep, expected);
-        let mut steps = (0, 0, 0);
-        let stop = self.run_into(&mut rec, &mut steps, progress, &interrupted)?;
+        let mut counts = StepCounts::default();
+        let stop = self.run_into(&mut rec, &mut counts, progress, &interrupted)?;
         rec.finish()?;
-        let (steps, rejected_steps, evaluations) = steps;
         Ok(RunResult {
             records: rec.records,
             records_written: rec.written,
             stats: rec.stats,
             stop,
             wall_time_s: clock.elapsed_s(),
-            steps,
-            rejected_steps,
-            evaluations,
+            steps: counts.accepted,
+            rejected_steps: counts.rejected,
+            evaluations: counts.evaluations,
         })
     }
 
@@ -76,11 +75,11 @@ impl Simulation {
         }
     }
 
-    /// The run from t = 0; `counts` are (accepted steps, rejected steps, evaluations).
+    /// The run from t = 0, counting its steps and evaluations into `counts`.
     pub(super) fn run_into(
         &self,
         rec: &mut Recorder<'_>,
-        counts: &mut (usize, usize, usize),
+        counts: &mut StepCounts,
         progress: &mut dyn FnMut(f64),
         interrupted: &dyn Fn() -> bool,
     ) -> Result<StopReason, SimError> {
@@ -127,7 +126,7 @@ impl Simulation {
             Ok(s) => s,
             Err(stop) => return Ok(stop),
         };
-        counts.2 += 1;
+        counts.evaluations += 1;
         rec.step(self.record(0.0, &y0, &first), true)?;
         if let Some(stop) = self.blocked.clone().or_else(|| self.check_reference()) {
             return Ok(stop);
