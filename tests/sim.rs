@@ -1063,11 +1063,7 @@ fn the_builder_refuses_settings_that_would_not_end_naming_the_field() {
         f(&mut s);
         s
     };
-    let dopri = |rtol: f64, max_step_s: f64| Integrator::DormandPrince {
-        rtol,
-        atol: 1e-10,
-        max_step_s,
-    };
+    let dopri = |rtol: f64, max_step_s: f64| Integrator::dormand_prince(rtol, 1e-10, max_step_s);
     let cases = [
         (
             with(&|s| s.integrator = Integrator::Rk4 { dt_s: 0.0 }),
@@ -1108,6 +1104,32 @@ fn the_builder_refuses_settings_that_would_not_end_naming_the_field() {
             0.0,
         ),
         (with(&|s| s.s_stop = f64::NAN), "s_stop", f64::NAN),
+        (
+            with(&|s| {
+                s.integrator = Integrator::DormandPrince {
+                    rtol: 1e-8,
+                    atol: 1e-10,
+                    max_step_s: 1e-3,
+                    first_step_s: 0.0,
+                    min_step_s: 1e-12,
+                }
+            }),
+            "integrator.first_step_s",
+            0.0,
+        ),
+        (
+            with(&|s| {
+                s.integrator = Integrator::DormandPrince {
+                    rtol: 1e-8,
+                    atol: 1e-10,
+                    max_step_s: 1e-3,
+                    first_step_s: 1e-4,
+                    min_step_s: 2e-3,
+                }
+            }),
+            "integrator.min_step_s",
+            2e-3,
+        ),
     ];
     for (settings, want_field, want_value) in cases {
         match build(settings) {
@@ -1123,6 +1145,66 @@ fn the_builder_refuses_settings_that_would_not_end_naming_the_field() {
             Err(other) => panic!("{want_field}: another error: {other:?}"),
             Ok(_) => panic!("{want_field} = {want_value}: built"),
         }
+    }
+}
+
+/// Dormand–Prince's first and smallest steps are the settings' own. A first step of 1e-7 s
+/// (the default is 1e-4 s) changes the steps taken but not the trajectory beyond the
+/// tolerance; a smallest step of 1e-3 s, with tolerances that ask for a smaller step, stops
+/// the run with `StepSizeTooSmall` below that step, where the default (1e-12 s) lets it
+/// complete.
+#[test]
+fn dormand_prince_takes_its_first_and_smallest_steps_from_the_settings() {
+    use rrr3::sim::{Integrator, Simulation};
+    let run = |first_step_s: f64, min_step_s: f64, rtol: f64| {
+        let sc = Scenario::paper();
+        let mut settings = sc.settings();
+        settings.duration_s = 0.2;
+        settings.integrator = Integrator::DormandPrince {
+            rtol,
+            atol: rtol * 1e-2,
+            max_step_s: 1e-2,
+            first_step_s,
+            min_step_s,
+        };
+        Simulation::builder(
+            rrr3::dynamics::Model::paper(),
+            sc.controller(),
+            rrr3::control::Reference::paper_circle(),
+            rrr3::geometry::WorkingMode::PAPER,
+            rrr3::reference::PAPER_START_POSE,
+        )
+        .settings(settings)
+        .build()
+        .expect("the settings are valid")
+        .run()
+    };
+    let default = run(1e-4, 1e-12, 1e-8);
+    let tiny_first = run(1e-7, 1e-12, 1e-8);
+    assert!(default.stop.is_completed(), "{:?}", default.stop);
+    assert!(tiny_first.stop.is_completed(), "{:?}", tiny_first.stop);
+    assert_ne!(
+        (default.steps, default.evaluations),
+        (tiny_first.steps, tiny_first.evaluations),
+        "the first step is used"
+    );
+    let (a, b) = (
+        default.records.last().expect("a record"),
+        tiny_first.records.last().expect("a record"),
+    );
+    assert_eq!(a.t_s, b.t_s, "both end on the output grid's last point");
+    for i in 0..3 {
+        // Two runs at rtol 1e-8 over 0.2 s: their ends agree far inside 1e-6 rad.
+        let (ta, tb) = (a.config.theta[i], b.config.theta[i]);
+        assert!((ta - tb).abs() < 1e-6, "θ{i}: {ta} against {tb}");
+    }
+    // A first step of 10 ms at rtol 1e-13 is rejected, and the step it asks for next is
+    // below a smallest step of 1 ms.
+    let coarse = run(1e-2, 1e-3, 1e-13);
+    assert!(run(1e-2, 1e-12, 1e-13).stop.is_completed());
+    match coarse.stop {
+        StopReason::StepSizeTooSmall { h_s, .. } => assert!(h_s < 1e-3, "h = {h_s}"),
+        other => panic!("expected StepSizeTooSmall, got {other:?}"),
     }
 }
 

@@ -46,17 +46,45 @@ const E: [f64; 7] = [
     -1.0 / 40.0,
 ];
 
+/// Time tolerance of the step control, seconds: a step that ends within it of an output
+/// point, a control sample, a breakpoint or the end lands there.
+const LAND_TOL_S: f64 = 1e-12;
+
+/// Dormand–Prince's settings for one run ([`Integrator::DormandPrince`] and the output grid).
+#[derive(Clone, Copy)]
+pub(super) struct DopriParams {
+    pub(super) rtol: f64,
+    pub(super) atol: f64,
+    pub(super) max_step: f64,
+    pub(super) first_step: f64,
+    pub(super) min_step: f64,
+    pub(super) out_dt: f64,
+}
+
+/// The step-size controller: the factor from the error norm of an accepted or rejected step
+/// to the next step (order 5, safety 0.9, between 0.2 and 5).
+fn step_factor(err: f64) -> f64 {
+    if err == 0.0 {
+        5.0
+    } else {
+        (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+    }
+}
+
+/// The step from `t` of size `h`, clipped to land on `limit` when it would end within
+/// [`LAND_TOL_S`] of it or beyond; and whether it was clipped.
+fn clip_step(t: f64, h: f64, limit: f64) -> (f64, bool) {
+    if t + h >= limit - LAND_TOL_S {
+        (limit - t, true)
+    } else {
+        (h, false)
+    }
+}
+
 impl Simulation {
-    #[allow(
-        clippy::too_many_arguments,
-        reason = "internal: the integrator's own settings"
-    )]
     pub(super) fn run_dopri(
         &self,
-        rtol: f64,
-        atol: f64,
-        max_step: f64,
-        out_dt: f64,
+        p: DopriParams,
         mut y: State,
         mut cur: Stage,
         rec: &mut Recorder<'_>,
@@ -65,20 +93,15 @@ impl Simulation {
         interrupted: &dyn Fn() -> bool,
     ) -> Result<StopReason, SimError> {
         let t_end = self.settings.duration_s;
-        let breaks = self.reference.breakpoints();
-        let period = self.sample_period();
-        let mut held: Option<Held> = period.map(|_| cur.held());
-        let mut line = self.delay_line(&cur);
-        let mut next_sample = period.unwrap_or(f64::INFINITY);
-        let mut next_out = out_dt;
+        let mut zoh = Sampler::new(self, &cur);
+        let mut next_out = p.out_dt;
         // Two stages, alternated: each step builds its new point in the other one.
         let mut spare = cur.clone();
         let (mut cur, mut next) = (&mut cur, &mut spare);
         let mut t = 0.0;
-        let mut h = (1e-4f64).min(max_step);
-        let h_min = 1e-12;
+        let mut h = p.first_step.min(p.max_step);
         let mut last_progress = 0.0;
-        while t < t_end - 1e-12 {
+        while t < t_end - LAND_TOL_S {
             if t - last_progress > 0.2 {
                 progress(t);
                 last_progress = t;
@@ -86,103 +109,37 @@ impl Simulation {
             if interrupted() {
                 return Ok(StopReason::Interrupted { t_s: t });
             }
-            // Land exactly on the output grid, the control samples and the end.
-            let next_break = breaks
-                .iter()
-                .copied()
-                .find(|&b| b > t + 1e-12)
-                .unwrap_or(f64::INFINITY);
-            let limit = next_out.min(next_sample).min(t_end).min(next_break);
-            let mut hs = h.min(max_step);
-            let clipped = t + hs >= limit - 1e-12;
-            if clipped {
-                hs = limit - t;
-            }
-            let hold = held.as_ref();
-            let at_sample_drive = match &line {
-                Some(l) => Drive::Delayed(l.front()),
-                None => Drive::Control,
-            };
-            // The new point's stage sees the step from its left: the held output (a control
-            // sample due there is taken after the step is accepted, so that the error
-            // estimate never sees the jump of the torque), and the reference from before a
-            // breakpoint.
-            let new_side = if (t + hs) >= next_break - 1e-12 {
-                Side::Left
-            } else {
-                Side::Right
-            };
-            // Stages 5 and 6 are both at t + hs (c = 1): seen from the same side under
-            // continuous control, they share the reference.
-            let new_ref = (new_side == Side::Right && hold.is_none())
-                .then(|| self.reference.at_side(t + C[6] * hs, Side::Right));
-            let trial = self.dopri_trial(
-                (t, hs),
-                &y,
-                cur,
-                next,
-                hold,
-                (new_side, new_ref.as_ref()),
-                (rtol, atol),
-            );
+            // Land exactly on the output grid, the control samples, the breakpoints and the end.
+            let next_break = self.next_breakpoint(t);
+            let limit = next_out.min(zoh.next()).min(t_end).min(next_break);
+            let (hs, clipped) = clip_step(t, h.min(p.max_step), limit);
+            let trial = self.dopri_trial((t, hs), next_break, &y, cur, next, zoh.held(), p);
             counts.evaluations += 6;
             let (y_new, err) = match trial {
                 Ok(r) => r,
                 Err(stop) => {
-                    // A failed stage: retry smaller; give up below h_min.
+                    // A failed stage: retry smaller; give up below the smallest step.
                     h = hs * 0.25;
                     counts.rejected += 1;
-                    if h < h_min {
+                    if h < p.min_step {
                         return Ok(stop);
                     }
                     continue;
                 }
             };
-            let factor = if err == 0.0 {
-                5.0
-            } else {
-                (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
-            };
+            let factor = step_factor(err);
             if err <= 1.0 {
                 t += hs;
                 y = y_new;
                 std::mem::swap(&mut cur, &mut next);
                 counts.accepted += 1;
-                if let Some(p) = period
-                    && t >= next_sample - 1e-12
-                {
-                    // The control sample at the new point: the controller runs there, and its
-                    // output drives the next step.
-                    match self.stage(t, &y, cur.hint(), at_sample_drive) {
-                        Ok(s) => *cur = s,
-                        Err(stop) => return Ok(stop),
-                    }
-                    counts.evaluations += 1;
-                    if let Some(l) = &mut line
-                        && cur.parts.fresh
-                    {
-                        l.advance(cur.parts.cmd);
-                    }
-                    held = Some(cur.held());
-                    while next_sample <= t + 1e-12 {
-                        next_sample += p;
-                    }
+                if let Err(stop) = self.dopri_landed(t, &y, cur, &mut zoh, next_break, counts) {
+                    return Ok(stop);
                 }
-                if t >= next_break - 1e-12 {
-                    // No first-same-as-last across a breakpoint: the next step starts from the
-                    // reference's value after it.
-                    match self.stage(t, &y, cur.hint(), Drive::of(held.as_ref())) {
-                        Ok(s) => *cur = s,
-                        Err(stop) => return Ok(stop),
-                    }
-                    counts.evaluations += 1;
-                }
-                let on_grid = t >= next_out - 1e-12 || t >= t_end - 1e-12;
+                let on_grid = t >= next_out - LAND_TOL_S || t >= t_end - LAND_TOL_S;
                 rec.step(self.record(t, &y, cur), on_grid)?;
-                if on_grid {
-                    while next_out <= t + 1e-12 {
-                        next_out += out_dt;
-                    }
+                while on_grid && next_out <= t + LAND_TOL_S {
+                    next_out += p.out_dt;
                 }
                 // Do not let a clipped step shrink the controller's idea of a good step.
                 h = if clipped {
@@ -198,7 +155,7 @@ impl Simulation {
                 if clipped {
                     h = h.min(0.5 * hs);
                 }
-                if h < h_min {
+                if h < p.min_step {
                     return Ok(StopReason::StepSizeTooSmall { t_s: t, h_s: h });
                 }
             }
@@ -206,21 +163,73 @@ impl Simulation {
         Ok(StopReason::Completed)
     }
 
+    /// The first breakpoint of the reference after `t` (infinite if none).
+    fn next_breakpoint(&self, t: f64) -> f64 {
+        self.reference
+            .breakpoints()
+            .iter()
+            .copied()
+            .find(|&b| b > t + LAND_TOL_S)
+            .unwrap_or(f64::INFINITY)
+    }
+
+    /// After an accepted step to `t` (its new point `cur`): the control sample, if one falls
+    /// due there (the controller runs, and its output drives the next step), and a fresh
+    /// stage after a breakpoint (no first-same-as-last across it: the next step starts from
+    /// the reference's value after it).
+    fn dopri_landed(
+        &self,
+        t: f64,
+        y: &State,
+        cur: &mut Stage,
+        zoh: &mut Sampler,
+        next_break: f64,
+        counts: &mut StepCounts,
+    ) -> Result<(), StopReason> {
+        if zoh.due(t, LAND_TOL_S) {
+            *cur = self.stage(t, y, cur.hint(), zoh.at_sample())?;
+            counts.evaluations += 1;
+            zoh.take(cur, t, LAND_TOL_S);
+        }
+        if t >= next_break - LAND_TOL_S {
+            *cur = self.stage(t, y, cur.hint(), Drive::of(zoh.held()))?;
+            counts.evaluations += 1;
+        }
+        Ok(())
+    }
+
     /// One trial step of Dormand–Prince from `(t, y)` (its stage `cur`) of size `hs`: the six
     /// new stages (the last, the new point, is built in `next`), the fifth-order solution and
-    /// the error norm (RMS over the state of the estimate scaled by `atol + rtol·|y|`). `new`
-    /// is the new point's side of a breakpoint and, when known, its reference. A stage that
-    /// fails gives its stop reason.
+    /// the error norm (RMS over the state of the estimate scaled by `atol + rtol·|y|`).
+    /// `next_break` is the reference's next breakpoint, which the new point may sit on. A
+    /// stage that fails gives its stop reason.
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "internal: one trial step's inputs"
+    )]
     fn dopri_trial(
         &self,
         (t, hs): (f64, f64),
+        next_break: f64,
         y: &State,
         cur: &Stage,
         next: &mut Stage,
         hold: Option<&Held>,
-        (new_side, new_ref): (Side, Option<&RefPoint>),
-        (rtol, atol): (f64, f64),
+        p: DopriParams,
     ) -> Result<(State, f64), StopReason> {
+        // The new point's stage sees the step from its left: the held output (a control
+        // sample due there is taken after the step is accepted, so that the error estimate
+        // never sees the jump of the torque), and the reference from before a breakpoint.
+        let new_side = if (t + hs) >= next_break - LAND_TOL_S {
+            Side::Left
+        } else {
+            Side::Right
+        };
+        // Stages 5 and 6 are both at t + hs (c = 1): seen from the same side under
+        // continuous control, they share the reference.
+        let new_ref = (new_side == Side::Right && hold.is_none())
+            .then(|| self.reference.at_side(t + C[6] * hs, Side::Right));
+        let new_ref = new_ref.as_ref();
         let q0 = cur.hint();
         let mut k: [State; 7] = [cur.parts.deriv; 7];
         for i in 1..7 {
@@ -253,7 +262,7 @@ impl Simulation {
             for j in 0..7 {
                 e += E[j] * k[j][c];
             }
-            let sc = atol + rtol * y[c].abs().max(y_new[c].abs());
+            let sc = p.atol + p.rtol * y[c].abs().max(y_new[c].abs());
             err += (hs * e / sc).powi(2);
         }
         Ok((y_new, (err / 7.0).sqrt()))

@@ -12,12 +12,14 @@
 //!
 //! Files: `settings.rs` (what a run is set to), `stop.rs` (why it stopped), `record.rs` (what
 //! it writes and keeps), `stage.rs` (one evaluation of the closed loop), `rk4.rs` and
-//! `dopri.rs` (the integrators), `run.rs` (the entry points and the shared loop).
+//! `dopri.rs` (the integrators), `sampler.rs` (the zero-order hold both
+//! share), `run.rs` (the entry points and the shared loop).
 
 mod dopri;
 mod record;
 mod rk4;
 mod run;
+mod sampler;
 mod settings;
 mod stage;
 mod stop;
@@ -42,6 +44,8 @@ use rrr3_velocity::{Kinematics, VelocityError};
 
 use crate::robust::{DelayLine, Robustness, plant_start, same_geometry};
 use crate::{RunStats, SimError};
+use dopri::DopriParams;
+use sampler::Sampler;
 
 /// The integrated state `(θ, θ̇, W)`.
 pub type State = SVector<f64, 7>;

@@ -27,14 +27,7 @@ impl Simulation {
         fresh_trig: bool,
         out: &mut Stage,
     ) -> Result<(State, usize), StopReason> {
-        let dt = t1 - t;
-        // A jump of the reference acceleration inside the step: split the step there, so
-        // that RK4 never integrates across a discontinuity of its right-hand side.
-        let split = self
-            .reference
-            .breakpoints()
-            .iter()
-            .find(|&&b| b > t + 1e-9 * dt && b < t1 - 1e-9 * dt);
+        let split = self.breakpoint_inside(t, t1);
         // The last inner stage and the step's end are at the same instant t1: they share
         // the reference (computed if either runs the controller).
         let end_ref = (held.is_none() || !matches!(end, Drive::Hold(_)))
@@ -46,7 +39,7 @@ impl Simulation {
             None => {
                 let y1 = self.rk4_step(
                     t,
-                    dt,
+                    t1 - t,
                     t1,
                     y,
                     &cur.parts.deriv,
@@ -58,7 +51,7 @@ impl Simulation {
                 self.stage_into(t1, &y1, cur.hint(), end, !fresh_trig, at_end, out)?;
                 (y1, 4)
             }
-            Some(&tb) => {
+            Some(tb) => {
                 let ya = self.rk4_step(
                     t,
                     tb - t,
@@ -97,6 +90,19 @@ impl Simulation {
             }
         };
         Ok((y1, evals))
+    }
+
+    /// A jump of the reference acceleration strictly inside the step from `t` to `t1` (more
+    /// than a billionth of the step from either end): the step is split there, so that RK4
+    /// never integrates across a discontinuity of its right-hand side.
+    #[inline]
+    fn breakpoint_inside(&self, t: f64, t1: f64) -> Option<f64> {
+        let dt = t1 - t;
+        self.reference
+            .breakpoints()
+            .iter()
+            .copied()
+            .find(|&b| b > t + 1e-9 * dt && b < t1 - 1e-9 * dt)
     }
 
     /// One classical RK4 step of size `h` from `(t, y)` with `k1` known, ending at `t_end`
@@ -149,10 +155,9 @@ impl Simulation {
     ) -> Result<StopReason, SimError> {
         let n_steps = (self.settings.duration_s / dt).round() as usize;
         let stride = self.rk4_stride(dt);
-        let period = self.sample_period();
-        let mut held: Option<Held> = period.map(|_| cur.held());
-        let mut line = self.delay_line(&cur);
-        let mut next_sample = period.unwrap_or(f64::INFINITY);
+        // A sample is due at a step's end to within a billionth of a step.
+        let tol = 1e-9 * dt;
+        let mut zoh = Sampler::new(self, &cur);
         // Two stages, alternated: each step builds its end in the other one.
         let mut spare = cur.clone();
         let (mut cur, mut next) = (&mut cur, &mut spare);
@@ -165,16 +170,16 @@ impl Simulation {
             if interrupted() {
                 return Ok(StopReason::Interrupted { t_s: t });
             }
-            let h = held.as_ref();
             // The ZOH sample at the end of this step, if one falls due there.
-            let sample_now = period.is_some() && t1 >= next_sample - 1e-9 * dt;
-            let drive = match (&line, sample_now) {
-                (_, false) => Drive::of(h),
-                (Some(l), true) => Drive::Delayed(l.front()),
-                (None, true) => Drive::Control,
+            let sample_now = zoh.due(t1, tol);
+            let drive = if sample_now {
+                zoh.at_sample()
+            } else {
+                Drive::of(zoh.held())
             };
             let fresh_trig = (k + 1) % FRESH_TRIG_EVERY == 0;
-            let (y1, evals) = match self.rk4_advance(t, t1, &y, cur, h, drive, fresh_trig, next) {
+            let advanced = self.rk4_advance(t, t1, &y, cur, zoh.held(), drive, fresh_trig, next);
+            let (y1, evals) = match advanced {
                 Ok(v) => v,
                 Err(stop) => {
                     // A failed step counts its four stages.
@@ -184,18 +189,8 @@ impl Simulation {
             };
             counts.evaluations += evals;
             y = y1;
-            if let Some(p) = period
-                && sample_now
-            {
-                if let Some(l) = &mut line
-                    && next.parts.fresh
-                {
-                    l.advance(next.parts.cmd);
-                }
-                held = Some(next.held());
-                while next_sample <= t1 + 1e-9 * dt {
-                    next_sample += p;
-                }
+            if sample_now {
+                zoh.take(next, t1, tol);
             }
             std::mem::swap(&mut cur, &mut next);
             counts.accepted += 1;

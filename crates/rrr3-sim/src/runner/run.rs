@@ -139,18 +139,19 @@ impl Simulation {
                 rtol,
                 atol,
                 max_step_s,
-            } => self.run_dopri(
-                rtol,
-                atol,
-                max_step_s,
-                self.settings.output_interval_s,
-                y0,
-                first,
-                rec,
-                counts,
-                progress,
-                interrupted,
-            ),
+                first_step_s,
+                min_step_s,
+            } => {
+                let p = DopriParams {
+                    rtol,
+                    atol,
+                    max_step: max_step_s,
+                    first_step: first_step_s,
+                    min_step: min_step_s,
+                    out_dt: self.settings.output_interval_s,
+                };
+                self.run_dopri(p, y0, first, rec, counts, progress, interrupted)
+            }
         }
     }
 

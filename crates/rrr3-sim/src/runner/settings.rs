@@ -21,7 +21,27 @@ pub enum Integrator {
         atol: f64,
         /// Largest step, seconds.
         max_step_s: f64,
+        /// The first trial step, seconds (default [`DOPRI_FIRST_STEP_S`]; at most
+        /// `max_step_s`). The controller grows or shrinks it from there.
+        first_step_s: f64,
+        /// The run stops with [`StopReason::StepSizeTooSmall`] when a rejected step would
+        /// need a step below this, seconds (default [`DOPRI_MIN_STEP_S`]).
+        min_step_s: f64,
     },
+}
+
+impl Integrator {
+    /// Dormand–Prince with the given tolerances and largest step, and the default first
+    /// and smallest steps ([`DOPRI_FIRST_STEP_S`], [`DOPRI_MIN_STEP_S`]).
+    pub const fn dormand_prince(rtol: f64, atol: f64, max_step_s: f64) -> Self {
+        Self::DormandPrince {
+            rtol,
+            atol,
+            max_step_s,
+            first_step_s: DOPRI_FIRST_STEP_S,
+            min_step_s: DOPRI_MIN_STEP_S,
+        }
+    }
 }
 
 /// When the controller runs (`#[non_exhaustive]`: timings may be added).
@@ -116,10 +136,19 @@ impl RunSettings {
                 rtol,
                 atol,
                 max_step_s,
+                first_step_s,
+                min_step_s,
             } => {
                 positive("integrator.rtol", rtol)?;
                 positive("integrator.atol", atol)?;
                 step("integrator.max_step_s", max_step_s)?;
+                positive("integrator.first_step_s", first_step_s)?;
+                check(
+                    "integrator.min_step_s",
+                    min_step_s,
+                    min_step_s > 0.0 && min_step_s <= max_step_s,
+                    "a number > 0 and <= integrator.max_step_s",
+                )?;
             }
         }
         step("output_interval_s", self.output_interval_s)?;
@@ -145,6 +174,13 @@ impl RunSettings {
 /// ([`RunSettings::validate`]; the scenario file's bound too, and so its largest control
 /// rate, 1e7 Hz): below it a run of any length would take more steps than it could finish.
 pub const MIN_STEP_S: f64 = 1e-7;
+
+/// Dormand–Prince's default first trial step, seconds.
+pub const DOPRI_FIRST_STEP_S: f64 = 1e-4;
+
+/// Dormand–Prince's default smallest step, seconds: a run whose error control asks for less
+/// stops with [`StopReason::StepSizeTooSmall`] (it is stiff there, or the path is singular).
+pub const DOPRI_MIN_STEP_S: f64 = 1e-12;
 
 /// The paper's RK4 step, seconds.
 pub const PAPER_DT_S: f64 = 1e-4;

@@ -383,22 +383,19 @@ impl Simulation {
         Ok(())
     }
 
-    /// The body of a stage: the plant's evaluation, built in `eval`, and the rest of the
-    /// stage's parts; `inner` marks an integrator's inner stage (discarded after its
-    /// derivative: it needs no hint for a next FK, nor its kinetic energy).
-    #[allow(clippy::too_many_arguments, reason = "internal: one stage's inputs")]
+    /// The plant's part of a stage: `(θ, θ̇)` of the state, the plant's evaluation there
+    /// (branch-following FK from `hint.plant`, built in `eval`) and the singularity check.
+    /// Returns `(θ, θ̇)` and the FK options the stage used (the controller's FK uses them
+    /// too).
     #[inline(always)]
-    pub(super) fn stage_core(
+    fn plant_into(
         &self,
         t: f64,
         y: &State,
         hint: Hint<'_>,
-        drive: Drive<'_>,
-        inner: bool,
         incremental_trig: bool,
-        target: Target<'_>,
         eval: &mut StepEval,
-    ) -> Result<StageParts, StopReason> {
+    ) -> Result<(Vector3<f64>, Vector3<f64>, BranchOptions), StopReason> {
         if !y.iter().all(|v| v.is_finite()) {
             return Err(StopReason::NonFiniteState { t_s: t });
         }
@@ -417,7 +414,6 @@ impl Simulation {
                 eval,
             )
             .map_err(|e| stop_from_dynamics(&e, t, hint.plant.config(), truth))?;
-        let eval = &*eval;
         if eval.vel.kin.s().abs() < self.settings.s_stop {
             return Err(StopReason::Singularity {
                 t_s: t,
@@ -425,6 +421,28 @@ impl Simulation {
                 pose: rrr3_geometry::closure::pose_of(truth.manipulator(), &eval.config),
             });
         }
+        Ok((theta, theta_dot, branch))
+    }
+
+    /// The body of a stage: the plant's evaluation, built in `eval`, and the rest of the
+    /// stage's parts; `inner` marks an integrator's inner stage (discarded after its
+    /// derivative: it needs no hint for a next FK, nor its kinetic energy).
+    #[allow(clippy::too_many_arguments, reason = "internal: one stage's inputs")]
+    #[inline(always)]
+    pub(super) fn stage_core(
+        &self,
+        t: f64,
+        y: &State,
+        hint: Hint<'_>,
+        drive: Drive<'_>,
+        inner: bool,
+        incremental_trig: bool,
+        target: Target<'_>,
+        eval: &mut StepEval,
+    ) -> Result<StageParts, StopReason> {
+        let (theta, theta_dot, branch) = self.plant_into(t, y, hint, incremental_trig, eval)?;
+        let eval = &*eval;
+        let truth = self.truth_model();
         let (ctrl, cmd, fresh, est_kin) = match drive {
             Drive::Hold(h) => (
                 h.out,
