@@ -173,7 +173,11 @@ fn run_job(cases: &[Case], job: &Job) -> Result<Outcome, String> {
     let run = sim.run();
     let summary = Summary::of(&run);
     let tau_max_abs_nm = (0..3)
-        .map(|j| summary.tau_min_nm[j].abs().max(summary.tau_max_nm[j].abs()))
+        .map(|j| {
+            summary.stats.tau_min_nm[j]
+                .abs()
+                .max(summary.stats.tau_max_nm[j].abs())
+        })
         .fold(0.0, f64::max);
     Ok(Outcome {
         summary,
@@ -212,7 +216,10 @@ fn parallel<T: Send>(n: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
 fn cell(o: &Result<Outcome, String>) -> String {
     match o {
         Ok(o) if o.summary.stop_reason == "completed" => {
-            format!("✓ {:.3} · {:.2}", o.summary.s_min_abs, o.tau_max_abs_nm)
+            format!(
+                "✓ {:.3} · {:.2}",
+                o.summary.stats.s_min_abs, o.tau_max_abs_nm
+            )
         }
         Ok(o) => {
             let short = match o.summary.stop_reason {
@@ -221,7 +228,7 @@ fn cell(o: &Result<Outcome, String>) -> String {
                 "no_corridor" => "no corridor",
                 other => other,
             };
-            format!("✗ {short} {:.2}s", o.summary.t_end_s)
+            format!("✗ {short} {:.2}s", o.summary.stats.t_end_s)
         }
         Err(e) => format!("error: {e}"),
     }
@@ -292,8 +299,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             Ok(o) => (
                 o.summary.status.to_string(),
                 o.summary.stop_reason.to_string(),
-                o.summary.t_end_s,
-                o.summary.s_min_abs,
+                o.summary.stats.t_end_s,
+                o.summary.stats.s_min_abs,
                 o.tau_max_abs_nm,
             ),
             Err(e) => ("error".into(), e.replace(',', ";"), 0.0, 0.0, 0.0),
@@ -375,7 +382,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // The targets, measured.
     let ok =
         |r: &Result<Outcome, String>| matches!(r, Ok(o) if o.summary.stop_reason == "completed");
-    let smin = |r: &Result<Outcome, String>| r.as_ref().map_or(0.0, |o| o.summary.s_min_abs);
+    let smin = |r: &Result<Outcome, String>| r.as_ref().map_or(0.0, |o| o.summary.stats.s_min_abs);
     let (servo, planned, fixed, barrier) = (3, 4, 5, 2);
     let mut servo_misses = Vec::new();
     let mut servo_k0_mismatch = Vec::new();
@@ -557,7 +564,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     row.push(match find(c, ci, k) {
                         Ok(o) => match o.summary.stop_reason {
                             "completed" => CellOutcome::Completed {
-                                quality: (mstar > 0.0).then(|| o.summary.s_min_abs / mstar),
+                                quality: (mstar > 0.0).then(|| o.summary.stats.s_min_abs / mstar),
                             },
                             "singularity" => CellOutcome::Singular,
                             "type_i_singularity" => CellOutcome::TypeI,

@@ -34,10 +34,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "{:>8.1} {:>12} {:>8.3} {:>10.3e} {:>10.1} {:>10.1} {:>10.3}",
             k,
             s.stop_reason,
-            s.t_end_s,
-            s.s_min_abs,
-            s.alpha_min_rad.to_degrees(),
-            s.alpha_max_rad.to_degrees(),
+            s.stats.t_end_s,
+            s.stats.s_min_abs,
+            s.stats.alpha_min_rad.to_degrees(),
+            s.stats.alpha_max_rad.to_degrees(),
             r.tau_max_abs_nm
         );
     }

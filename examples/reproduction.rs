@@ -10,7 +10,12 @@ use rrr3::sim::{ControllerKind, Outcome, PotentialKind, RunResult, Scenario, Sum
 fn row(label: &str, run: &RunResult) -> String {
     let s = Summary::of(run);
     let tau = (0..3)
-        .map(|j| format!("[{:+.3}, {:+.3}]", s.tau_min_nm[j], s.tau_max_nm[j]))
+        .map(|j| {
+            format!(
+                "[{:+.3}, {:+.3}]",
+                s.stats.tau_min_nm[j], s.stats.tau_max_nm[j]
+            )
+        })
         .collect::<Vec<_>>()
         .join(" ");
     format!(
@@ -20,14 +25,14 @@ fn row(label: &str, run: &RunResult) -> String {
         } else {
             s.stop_detail.clone()
         },
-        s.t_end_s,
-        s.s_min_abs,
-        s.t_s_min_abs_s,
-        s.alpha_min_rad.to_degrees(),
-        s.alpha_max_rad.to_degrees(),
-        s.e_max_m,
-        s.loop_residual_max,
-        s.energy_residual_j,
+        s.stats.t_end_s,
+        s.stats.s_min_abs,
+        s.stats.t_s_min_abs_s,
+        s.stats.alpha_min_rad.to_degrees(),
+        s.stats.alpha_max_rad.to_degrees(),
+        s.stats.e_max_m,
+        s.stats.loop_residual_max,
+        s.stats.energy_residual_j,
     )
 }
 

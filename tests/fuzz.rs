@@ -23,7 +23,7 @@ use common::outside_strings;
 use std::path::Path;
 
 use proptest::prelude::*;
-use rrr3::sim::{CsvWriter, KeepRecords, RunOptions, Scenario, SimError, Summary, record_row};
+use rrr3::sim::{CsvWriter, KeepRecords, RunOptions, Scenario, SimError, Summary};
 
 /// Mutated files fed to the parser.
 const CASES: u32 = 10_000;
@@ -470,7 +470,7 @@ fn check_file(text: &str, broken: &Broken) -> Result<(), TestCaseError> {
         .expect("a sink into memory does not fail");
     let csv = String::from_utf8(csv.finish().expect("flush")).expect("UTF-8");
     for r in &run.records {
-        prop_assert!(record_row(r).iter().all(|v| v.is_finite()), "{:?}", r);
+        prop_assert!(r.csv_row().iter().all(|v| v.is_finite()), "{:?}", r);
     }
     assert_finite_csv(&csv)?;
     let summary = Summary::of(&run);

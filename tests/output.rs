@@ -116,30 +116,33 @@ fn the_summary_is_taken_over_every_step_not_the_written_records() {
     assert_eq!(every.stats, of_every_step);
     let (a, b) = (Summary::of(&grid), Summary::of(&every));
     assert_eq!(
-        (a.s_min_abs, a.t_s_min_abs_s),
-        (b.s_min_abs, b.t_s_min_abs_s)
+        (a.stats.s_min_abs, a.stats.t_s_min_abs_s),
+        (b.stats.s_min_abs, b.stats.t_s_min_abs_s)
     );
     assert_eq!(
-        (a.e_max_m, a.energy_residual_j),
-        (b.e_max_m, b.energy_residual_j)
+        (a.stats.e_max_m, a.stats.energy_residual_j),
+        (b.stats.e_max_m, b.stats.energy_residual_j)
     );
-    assert_eq!((a.tau_min_nm, a.tau_max_nm), (b.tau_min_nm, b.tau_max_nm));
-    assert_eq!(a.tau_s_max_abs_nm, b.tau_s_max_abs_nm);
     assert_eq!(
-        (a.alpha_min_rad, a.alpha_max_rad),
-        (b.alpha_min_rad, b.alpha_max_rad)
+        (a.stats.tau_min_nm, a.stats.tau_max_nm),
+        (b.stats.tau_min_nm, b.stats.tau_max_nm)
     );
-    assert_eq!(a.loop_residual_max, b.loop_residual_max);
-    assert_eq!((a.t_end_s, a.steps), (b.t_end_s, b.steps));
+    assert_eq!(a.stats.tau_s_max_abs_nm, b.stats.tau_s_max_abs_nm);
+    assert_eq!(
+        (a.stats.alpha_min_rad, a.stats.alpha_max_rad),
+        (b.stats.alpha_min_rad, b.stats.alpha_max_rad)
+    );
+    assert_eq!(a.stats.loop_residual_max, b.stats.loop_residual_max);
+    assert_eq!((a.stats.t_end_s, a.steps), (b.stats.t_end_s, b.steps));
     assert_eq!((a.records, b.records), (1_701, 17_001));
 
     // And the written records alone would miss the true minimum of |S|: it lies off the grid.
     let of_records = RunStats::of_records(&grid.records);
     assert!(
-        of_records.s_min_abs > a.s_min_abs,
+        of_records.finish().s_min_abs > a.stats.s_min_abs,
         "{of_records:?} vs {a:?}"
     );
-    let k = (a.t_s_min_abs_s / DT_S).round() as usize;
+    let k = (a.stats.t_s_min_abs_s / DT_S).round() as usize;
     assert_ne!(k % 10, 0, "the closest step is not on the 1 ms grid");
 }
 
@@ -240,7 +243,7 @@ fn an_interrupt_stops_the_run_at_the_time_reached_with_its_last_record() {
     };
     assert!((t_s - 0.099).abs() <= TIME_ROUNDING_S, "t = {t_s}");
     assert_eq!(Summary::of(&r).status, rrr3::sim::Outcome::Interrupted);
-    assert_eq!(r.stats.t_end_s, t_s);
+    assert_eq!(r.stats.finish().t_end_s, t_s);
     assert_eq!(r.records.last().unwrap().t_s, t_s);
     assert_eq!((seen, last_t), (r.records_written, t_s));
 }

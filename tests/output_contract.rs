@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use rrr3::sim::{
-    CORRIDOR_CSV_COLUMNS, CSV_COLUMNS, SWEEP_SUMMARY_COLUMNS, Scenario, Summary, corridor_json,
+    CORRIDOR_CSV_COLUMNS, CSV_COLUMNS, Scenario, Summary, corridor_json, sweep_summary_columns,
 };
 
 fn page() -> String {
@@ -19,6 +19,28 @@ fn missing<'a>(page: &str, names: impl IntoIterator<Item = &'a str>) -> Vec<&'a 
         .collect()
 }
 
+/// The page lists `sweep.csv`'s summary columns in the order the file has them.
+#[test]
+fn the_page_lists_the_sweep_columns_in_the_files_order() {
+    let page = page();
+    let start = page
+        .find("`sweep.csv` is written from the same")
+        .expect("the sweep.csv paragraph");
+    let para = &page[start..];
+    let para = &para[..para.find("\n\n").unwrap_or(para.len())];
+    let columns = sweep_summary_columns();
+    let at: Vec<usize> = columns
+        .iter()
+        .map(|(n, _)| {
+            para.find(&format!("`{n}`"))
+                .unwrap_or_else(|| panic!("`{n}` is not in the sweep.csv paragraph"))
+        })
+        .collect();
+    for (w, c) in at.windows(2).zip(columns.windows(2)) {
+        assert!(w[0] < w[1], "`{}` is listed after `{}`", c[0].0, c[1].0);
+    }
+}
+
 #[test]
 fn every_file_column_is_on_the_page() {
     let page = page();
@@ -28,7 +50,10 @@ fn every_file_column_is_on_the_page() {
         "timeseries.csv"
     );
     assert_eq!(
-        missing(&page, SWEEP_SUMMARY_COLUMNS.iter().map(|(n, _)| *n)),
+        missing(
+            &page,
+            sweep_summary_columns().iter().map(|(n, _)| n.as_str())
+        ),
         Vec::<&str>::new(),
         "sweep.csv"
     );

@@ -12,9 +12,7 @@
 use std::path::Path;
 
 use rrr3::geometry::{Trig, closure};
-use rrr3::sim::{
-    CsvWriter, Record, RunResult, Scenario, SimError, Summary, record_row, summary_json,
-};
+use rrr3::sim::{CsvWriter, Record, RunResult, Scenario, SimError, Summary, summary_json};
 
 /// RK4 step and control period of these tests, seconds.
 const DT_S: f64 = 1e-3;
@@ -35,7 +33,7 @@ fn run(sc: &Scenario) -> RunResult {
 }
 
 fn rows(r: &RunResult) -> Vec<[f64; 27]> {
-    r.records.iter().map(record_row).collect()
+    r.records.iter().map(Record::csv_row).collect()
 }
 
 fn noisy(seed: u64) -> Scenario {
@@ -133,10 +131,10 @@ fn a_torque_limit_is_never_exceeded_and_saturation_time_is_reported() {
     for j in 0..3 {
         // Sums of the same 1 ms intervals in another order: a few ulps of the total.
         assert!(
-            (summary.saturated_time_s[j] - expected[j]).abs() < 1e-12,
+            (summary.stats.saturated_time_s[j] - expected[j]).abs() < 1e-12,
             "joint {}: {} vs {}",
             j + 1,
-            summary.saturated_time_s[j],
+            summary.stats.saturated_time_s[j],
             expected[j]
         );
     }
@@ -419,8 +417,11 @@ fn the_options_are_off_by_default_and_echoed_in_the_summary() {
     assert!(sc.plant_manipulator().unwrap().is_none());
     let res = run(&scenario(0.05, 0.0));
     let s = Summary::of(&res);
-    assert_eq!(s.saturated_time_s, [0.0; 3]);
-    assert_eq!(s.e_est_max_m, s.e_max_m, "exact sensors, exact geometry");
+    assert_eq!(s.stats.saturated_time_s, [0.0; 3]);
+    assert_eq!(
+        s.stats.e_est_max_m, s.stats.e_max_m,
+        "exact sensors, exact geometry"
+    );
     let json = summary_json(&s, &sc).unwrap();
     for key in ["plant", "sensors", "actuators"] {
         assert!(json["scenario"][key].is_object(), "{key}");

@@ -226,7 +226,7 @@ fn check_singular_run_and_files(sc: &Scenario, tag: &str) {
     assert_eq!(summary.status, rrr3::sim::Outcome::Failed);
     assert_eq!(summary.stop_reason, "singularity");
     assert_eq!(summary.records, r.records.len());
-    assert_eq!(summary.t_end_s, last.t_s);
+    assert_eq!(summary.stats.t_end_s, last.t_s);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -317,9 +317,9 @@ fn paper_run_completes_away_from_the_singularity() {
     // The summary, taken over every step, is at least as extreme as the records.
     let s = Summary::of(r);
     assert_eq!(s.status, rrr3::sim::Outcome::Completed);
-    assert!(s.s_min_abs <= s_min && s.s_min_abs > S_MIN_PAPER);
-    assert!(s.e_max_m >= e && s.e_max_m < E_MAX_CONTINUOUS_M);
-    assert!(s.energy_residual_j >= energy && s.energy_residual_j <= ENERGY_RESIDUAL_J);
+    assert!(s.stats.s_min_abs <= s_min && s.stats.s_min_abs > S_MIN_PAPER);
+    assert!(s.stats.e_max_m >= e && s.stats.e_max_m < E_MAX_CONTINUOUS_M);
+    assert!(s.stats.energy_residual_j >= energy && s.stats.energy_residual_j <= ENERGY_RESIDUAL_J);
 
     // The paper's figs. 9–10 (docs/reproduction.md): α changes a lot to keep away from S = 0 — up to ≈ 0.71 rad at
     // t ≈ 0.9 s (top right of the circle), down to ≈ −1.17 rad at t ≈ 1.6 s (bottom left).
@@ -775,7 +775,7 @@ proptest! {
                 let r = sim.run();
                 prop_assert!(!r.records.is_empty() || r.stop != StopReason::Completed);
                 for rec in &r.records {
-                    prop_assert!(rrr3::sim::record_row(rec).iter().all(|v| v.is_finite()));
+                    prop_assert!(rec.csv_row().iter().all(|v| v.is_finite()));
                 }
             }
         }

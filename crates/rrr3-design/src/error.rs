@@ -55,19 +55,3 @@ impl DesignError {
         }
     }
 }
-
-/// An error and its sources, one line: `outer: inner: innermost` (as a design's note and the
-/// CLI print it).
-pub fn error_chain(err: &(dyn std::error::Error + 'static)) -> String {
-    let mut out = err.to_string();
-    let mut src = err.source();
-    while let Some(e) = src {
-        let s = e.to_string();
-        if !out.ends_with(&s) {
-            out.push_str(": ");
-            out.push_str(&s);
-        }
-        src = e.source();
-    }
-    out
-}

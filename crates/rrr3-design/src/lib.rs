@@ -15,11 +15,12 @@ mod report;
 mod search;
 mod var;
 
-pub use error::{DesignError, error_chain};
+pub use error::DesignError;
 pub use problem::{
     BASE_CENTRE_KEY, BASE_SIDE_KEY, Evaluation, Objective, Problem, Task, TaskResult,
 };
 pub use report::{evaluations_csv, pareto, record_json, write_files};
+pub use rrr3_sim::error_chain;
 pub use search::{DesignRun, Evaluator, SearchOptions, Threads, search};
 pub use var::Var;
 

@@ -6,7 +6,8 @@ use std::sync::atomic::AtomicBool;
 use rrr3_sim::{KeepRecords, Outcome, RunOptions, Scenario, Summary};
 use serde::{Deserialize, Serialize};
 
-use crate::{DesignError, Var, error_chain};
+use crate::{DesignError, Var};
+use rrr3_sim::error_chain;
 
 /// The equilateral-base key: varying it replaces the scenario's `manipulator.base_m`.
 pub const BASE_SIDE_KEY: &str = "manipulator.base_side_m";
@@ -424,7 +425,7 @@ impl Problem {
             }
             peak = peak.max(
                 (0..3)
-                    .map(|j| s.tau_min_nm[j].abs().max(s.tau_max_nm[j].abs()))
+                    .map(|j| s.stats.tau_min_nm[j].abs().max(s.stats.tau_max_nm[j].abs()))
                     .fold(0.0, f64::max),
             );
         }

@@ -111,21 +111,9 @@ pub fn dynamics(e: DynamicsError) -> PyErr {
     }
 }
 
-/// The error and its causes, on one line (`SimError` keeps its cause in `source()`).
-fn with_causes(e: &dyn std::error::Error) -> String {
-    let mut msg = e.to_string();
-    let mut src = e.source();
-    while let Some(c) = src {
-        msg.push_str(": ");
-        msg.push_str(&c.to_string());
-        src = c.source();
-    }
-    msg
-}
-
 /// A sim (set-up) error as a Python exception.
 pub fn sim(e: SimError) -> PyErr {
-    let message = with_causes(&e);
+    let message = rrr3_sim::error_chain(&e);
     match e {
         SimError::OutOfRange { key, .. } | SimError::Parse { key, .. } => {
             raise("ScenarioError", message, |kw| kw.set_item("key", key))
@@ -168,7 +156,7 @@ pub fn with_prefix(err: PyErr, prefix: &str) -> PyErr {
 /// its message prefixed with which scenario.
 pub fn design(e: rrr3_design::DesignError) -> PyErr {
     use rrr3_design::DesignError;
-    let message = rrr3_design::error_chain(&e);
+    let message = rrr3_sim::error_chain(&e);
     match e {
         DesignError::Vary { name, .. } | DesignError::Bound { name, .. } => {
             raise("ScenarioError", message, |kw| kw.set_item("key", name))

@@ -7,8 +7,8 @@ use pyo3::exceptions::{PyImportError, PyKeyError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 use rrr3_sim::{
-    CSV_COLUMNS, Grid, GridAxis, Record, Scenario, Shard, StopReason, Summary, record_row,
-    run_grid, summary_json, write_csv, write_run_dir,
+    CSV_COLUMNS, Grid, GridAxis, Record, Scenario, Shard, StopReason, Summary, run_grid,
+    summary_json, write_csv, write_run_dir,
 };
 
 use crate::convert::{from_json, from_toml, to_toml};
@@ -237,7 +237,7 @@ impl PyRunResult {
     }
 
     fn column<'py>(&self, py: Python<'py>, k: usize) -> Bound<'py, PyArray1<f64>> {
-        let v: Vec<f64> = self.records.iter().map(|r| record_row(r)[k]).collect();
+        let v: Vec<f64> = self.records.iter().map(|r| r.csv_row()[k]).collect();
         PyArray1::from_vec(py, v)
     }
 }
@@ -317,7 +317,7 @@ impl PyRunResult {
             let mut rw = a.readwrite();
             let mut view = rw.as_array_mut();
             for (i, r) in self.records.iter().enumerate() {
-                for (j, v) in record_row(r).iter().enumerate() {
+                for (j, v) in r.csv_row().iter().enumerate() {
                     view[[i, j]] = *v;
                 }
             }
@@ -356,7 +356,7 @@ impl PyRunResult {
             self.summary.status.as_str(),
             self.stop.tag(),
             self.records.len(),
-            self.summary.t_end_s
+            self.summary.stats.t_end_s
         )
     }
 }

@@ -116,3 +116,54 @@ pub enum SimError {
     #[error("the orientation corridor")]
     Analysis(#[from] rrr3_analysis::AnalysisError),
 }
+
+/// An error and its sources, one line: `outer: inner: innermost`, leaving out a source whose
+/// message the line already ends with (an error that prints its source itself). A design's
+/// note, a failed run's stop detail and the Python exceptions' messages are written so.
+pub fn error_chain(err: &dyn std::error::Error) -> String {
+    let mut out = err.to_string();
+    let mut src = err.source();
+    while let Some(e) = src {
+        let s = e.to_string();
+        if !out.ends_with(&s) {
+            out.push_str(": ");
+            out.push_str(&s);
+        }
+        src = e.source();
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Debug, Error)]
+    #[error("innermost")]
+    struct Inner;
+
+    #[derive(Debug, Error)]
+    #[error("middle")]
+    struct Middle(#[source] Inner);
+
+    /// Prints its source itself, as a `#[error("...: {0}")]` does.
+    #[derive(Debug, Error)]
+    #[error("outer: {0}")]
+    struct Outer(#[source] Middle);
+
+    #[test]
+    fn the_chain_names_every_source_once() {
+        assert_eq!(error_chain(&Middle(Inner)), "middle: innermost");
+        // `Outer` already ends with its source's message: it is not repeated.
+        assert_eq!(
+            error_chain(&Outer(Middle(Inner))),
+            "outer: middle: innermost"
+        );
+        let bad = || ControlError::BadCsv {
+            line: 3,
+            reason: "not a number",
+        };
+        let e = SimError::Control(bad());
+        assert_eq!(error_chain(&e), format!("{e}: {}", bad()));
+    }
+}

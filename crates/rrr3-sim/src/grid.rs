@@ -435,48 +435,60 @@ pub fn run_grid_with_progress(
             }
         }
     };
-    // Without the `threads` feature (on by default; wasm32-unknown-unknown cannot spawn
-    // threads) the points run one after the other on the caller's thread.
+    on_workers(threads, sims.len(), work);
+    let mut done = done.into_inner().unwrap_or_else(|e| e.into_inner());
+    done.sort_unstable_by_key(|(k, _)| *k);
+    Ok(done
+        .into_iter()
+        .map(|(k, summary)| GridRow::new(grid, range.start + k, summary))
+        .collect())
+}
+
+/// Runs `work` on `threads` worker threads (0: all cores; never more than `jobs`), each
+/// taking jobs until none is left. Without the `threads` feature (on by default;
+/// wasm32-unknown-unknown cannot spawn threads) it runs once on the caller's thread.
+fn on_workers(threads: usize, jobs: usize, work: impl Fn() + Sync) {
     #[cfg(feature = "threads")]
     {
         let threads = match threads {
             0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
             n => n,
         }
-        .min(sims.len())
+        .min(jobs)
         .max(1);
         std::thread::scope(|scope| {
             for _ in 0..threads {
-                scope.spawn(work);
+                scope.spawn(&work);
             }
         });
     }
     #[cfg(not(feature = "threads"))]
     {
-        let _ = threads;
+        let _ = (threads, jobs);
         work();
     }
-    let mut done = done.into_inner().unwrap_or_else(|e| e.into_inner());
-    done.sort_unstable_by_key(|(k, _)| *k);
-    Ok(done
-        .into_iter()
-        .map(|(k, summary)| {
-            let index = range.start + k;
-            let tau_max_abs_nm = (0..3)
-                .map(|j| summary.tau_min_nm[j].abs().max(summary.tau_max_nm[j].abs()))
-                .fold(0.0, f64::max);
-            GridRow {
-                index,
-                values: grid
-                    .point(index)
-                    .into_iter()
-                    .map(|(k, v)| (k.to_string(), v.clone()))
-                    .collect(),
-                summary,
-                tau_max_abs_nm,
-            }
-        })
-        .collect())
+}
+
+impl GridRow {
+    /// The row of point `index` of `grid` that ran to `summary`.
+    fn new(grid: &Grid, index: usize, summary: Summary) -> Self {
+        let tau_max_abs_nm = (0..3)
+            .map(|j| {
+                let s = &summary.stats;
+                s.tau_min_nm[j].abs().max(s.tau_max_nm[j].abs())
+            })
+            .fold(0.0, f64::max);
+        GridRow {
+            index,
+            values: grid
+                .point(index)
+                .into_iter()
+                .map(|(k, v)| (k.to_string(), v.clone()))
+                .collect(),
+            summary,
+            tau_max_abs_nm,
+        }
+    }
 }
 
 #[cfg(test)]

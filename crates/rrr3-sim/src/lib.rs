@@ -31,11 +31,11 @@ mod scenario;
 mod sweep_file;
 
 pub use corridor_out::{CORRIDOR_CSV_COLUMNS, corridor_json, write_corridor_csv};
-pub use error::SimError;
+pub use error::{SimError, error_chain};
 pub use grid::{Grid, GridAxis, GridRow, MAX_GRID_POINTS, Shard, run_grid, run_grid_with_progress};
 pub use output::summary_json;
 pub use output::{
-    CSV_COLUMNS, CsvWriter, Outcome, RunStats, Summary, record_row, write_csv, write_summary,
+    Aggregates, CSV_COLUMNS, CsvWriter, Outcome, RunStats, Summary, write_csv, write_summary,
 };
 use robust::plant_start;
 pub use robust::{Actuators, Robustness, Sensors};
@@ -54,7 +54,7 @@ pub use scenario::{
     PathShape, PerLeg, PlantConfig, PotentialKind, RunConfig, ScalingKind, Scenario, SensorsConfig,
     StartConfig,
 };
-pub use sweep_file::{SWEEP_SUMMARY_COLUMNS, SweepFile};
+pub use sweep_file::{SweepFile, sweep_summary_columns};
 
 /// The lower-layer types in this crate's signatures.
 pub use rrr3_control::{ControlOutput, Controller, Reference};

@@ -260,7 +260,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_columns_are_read_by_name_as_record_row_writes_them() {
+    fn the_columns_are_read_by_name_as_csv_row_writes_them() {
         let mut sc = Scenario::paper();
         sc.run.duration_s = 0.01;
         let run = sc.build(Path::new(".")).unwrap().run();
@@ -277,7 +277,7 @@ mod tests {
         assert_eq!(back.len(), run.records.len());
         for (a, b) in back.iter().zip(&run.records) {
             // Shortest round-trip floats: every column reads back bit for bit.
-            assert_eq!(crate::record_row(a), crate::record_row(b));
+            assert_eq!(a.csv_row(), b.csv_row());
         }
         let end = read_run_end(&dir).unwrap().unwrap();
         assert_eq!(end.status, "completed");

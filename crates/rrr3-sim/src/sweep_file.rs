@@ -8,35 +8,14 @@ use serde_json::{Map, Value, json};
 
 use crate::{Grid, GridRow, Scenario, Shard, SimError};
 
-/// The summary columns of `sweep.csv`, in the order of [`crate::Summary`]'s fields, then
-/// `tau_max_abs_nm`, each with the number of entries (per-joint arrays are written
-/// `name_1`, `name_2`, `name_3`). A test holds this list to the fields the summary really
-/// has, in order.
-pub const SWEEP_SUMMARY_COLUMNS: &[(&str, usize)] = &[
-    ("status", 1),
-    ("stop_reason", 1),
-    ("stop_detail", 1),
-    ("t_end_s", 1),
-    ("alpha_min_rad", 1),
-    ("alpha_max_rad", 1),
-    ("s_min_abs", 1),
-    ("t_s_min_abs_s", 1),
-    ("e_max_m", 1),
-    ("tau_min_nm", 3),
-    ("tau_max_nm", 3),
-    ("tau_s_max_abs_nm", 3),
-    ("loop_residual_max", 1),
-    ("energy_residual_j", 1),
-    ("wall_time_s", 1),
-    ("records", 1),
-    ("steps", 1),
-    ("rejected_steps", 1),
-    ("evaluations", 1),
-    ("e_rms_m", 1),
-    ("e_est_max_m", 1),
-    ("saturated_time_s", 3),
-    ("tau_max_abs_nm", 1),
-];
+/// The summary columns of `sweep.csv`, in order, each with its number of entries (per-joint
+/// arrays are written `name_1`, `name_2`, `name_3`): the [`crate::Summary`]'s fields as it
+/// serialises them ([`crate::Summary::columns`]), then the row's `tau_max_abs_nm`.
+pub fn sweep_summary_columns() -> Vec<(String, usize)> {
+    let mut cols = crate::Summary::columns();
+    cols.push(("tau_max_abs_nm".into(), 1));
+    cols
+}
 
 /// What one `sweep.json` holds: the grid, the base scenario, which rows, and the rows.
 #[derive(Debug, Clone, PartialEq)]
@@ -203,14 +182,15 @@ impl SweepFile {
         Ok(vec![path, csv])
     }
 
-    /// `sweep.csv`: `index`, every key set, then [`SWEEP_SUMMARY_COLUMNS`].
+    /// `sweep.csv`: `index`, every key set, then [`sweep_summary_columns`].
     pub fn csv(&self) -> String {
         let keys = self.keys();
+        let columns = sweep_summary_columns();
         let mut header: Vec<String> = vec!["index".into()];
         header.extend(keys.iter().cloned());
-        for (name, n) in SWEEP_SUMMARY_COLUMNS {
+        for (name, n) in &columns {
             if *n == 1 {
-                header.push((*name).into());
+                header.push(name.clone());
             } else {
                 header.extend((1..=*n).map(|j| format!("{name}_{j}")));
             }
@@ -224,8 +204,8 @@ impl SweepFile {
         for row in &self.rows {
             let mut cells = vec![cell(row.get("index"))];
             cells.extend(keys.iter().map(|k| cell(row.get(k))));
-            for (name, n) in SWEEP_SUMMARY_COLUMNS {
-                match (row.get(*name), *n) {
+            for (name, n) in &columns {
+                match (row.get(name.as_str()), *n) {
                     (v, 1) => cells.push(cell(v)),
                     (Some(Value::Array(a)), n) => {
                         cells.extend((0..n).map(|j| cell(a.get(j))));
@@ -322,54 +302,60 @@ mod tests {
     use super::*;
     use crate::GridAxis;
 
-    /// The positions of `"name":` in a struct's JSON text, which serde writes in field order.
-    fn field_order(json: &str, names: &[&str]) -> Vec<usize> {
-        names
-            .iter()
-            .map(|n| {
-                json.find(&format!("\"{n}\":"))
-                    .unwrap_or_else(|| panic!("`{n}` is not a field of the summary"))
-            })
-            .collect()
-    }
+    /// `sweep.csv`'s summary columns, the file contract (`docs/output.md`): the list is
+    /// derived from `Summary`, so a change of the struct changes the file, and this pin
+    /// makes that a decision.
+    const CONTRACT: [(&str, usize); 23] = [
+        ("status", 1),
+        ("stop_reason", 1),
+        ("stop_detail", 1),
+        ("t_end_s", 1),
+        ("alpha_min_rad", 1),
+        ("alpha_max_rad", 1),
+        ("s_min_abs", 1),
+        ("t_s_min_abs_s", 1),
+        ("e_max_m", 1),
+        ("tau_min_nm", 3),
+        ("tau_max_nm", 3),
+        ("tau_s_max_abs_nm", 3),
+        ("loop_residual_max", 1),
+        ("energy_residual_j", 1),
+        ("e_rms_m", 1),
+        ("e_est_max_m", 1),
+        ("saturated_time_s", 3),
+        ("wall_time_s", 1),
+        ("records", 1),
+        ("steps", 1),
+        ("rejected_steps", 1),
+        ("evaluations", 1),
+        ("tau_max_abs_nm", 1),
+    ];
 
     #[test]
-    fn summary_columns_are_the_summary_fields_in_order() {
+    fn summary_columns_are_a_real_rows_fields_in_order() {
         let mut sc = Scenario::paper();
         sc.run.duration_s = 0.002;
         let grid = Grid::new(vec![GridAxis::floats("controller.k_nm", &[115.0])]).unwrap();
         let row = crate::run_grid(&sc, Path::new("."), &grid, Shard::ALL, 1)
             .unwrap()
             .remove(0);
-        // Every field of the summary (less the scenario, which a row leaves out) is listed,
-        // and nothing else but the row's own `tau_max_abs_nm`.
+        let columns = sweep_summary_columns();
+        let pinned: Vec<(String, usize)> =
+            CONTRACT.iter().map(|(n, k)| ((*n).into(), *k)).collect();
+        assert_eq!(columns, pinned);
+        // A real run's row, read back in its written order: the summary's fields (the
+        // scenario left out), then the row's own `tau_max_abs_nm`, with these arities.
         let text = serde_json::to_string(&row.summary).unwrap();
-        let summary: Map<String, Value> = serde_json::from_str(&text).unwrap();
-        let listed: Vec<&str> = SWEEP_SUMMARY_COLUMNS.iter().map(|(n, _)| *n).collect();
-        let (last, fields) = listed.split_last().unwrap();
-        assert_eq!(*last, "tau_max_abs_nm");
-        assert_eq!(
-            fields.len(),
-            summary.len(),
-            "{fields:?} vs {:?}",
-            summary.keys()
-        );
-        // In the summary's order: serde writes a struct's fields in declaration order.
-        let at = field_order(&text, fields);
-        assert!(at.windows(2).all(|w| w[0] < w[1]), "{fields:?} at {at:?}");
+        let mut of_run = serde_json::from_str::<crate::output::OrderedKeys>(&text)
+            .unwrap()
+            .0;
+        of_run.push(("tau_max_abs_nm".into(), 1));
+        assert_eq!(of_run, columns);
         let json = row.to_json().unwrap();
-        for (name, n) in SWEEP_SUMMARY_COLUMNS {
-            let len = json[*name].as_array().map_or(1, Vec::len);
+        for (name, n) in &columns {
+            let len = json[name.as_str()].as_array().map_or(1, Vec::len);
             assert_eq!(len, *n, "{name}");
         }
-    }
-
-    #[test]
-    fn the_order_check_fails_on_a_swapped_list() {
-        // The check above can fail: two fields swapped are out of order.
-        let text = r#"{"status":"completed","stop_reason":"x"}"#;
-        let at = field_order(text, &["stop_reason", "status"]);
-        assert!(!at.windows(2).all(|w| w[0] < w[1]));
     }
 
     #[test]

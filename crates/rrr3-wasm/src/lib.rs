@@ -31,7 +31,7 @@ use rrr3_geometry::{
     Configuration, Manipulator, Pose, Trig, WorkingMode, closure, inverse_kinematics,
     platform_vertices,
 };
-use rrr3_sim::{CSV_COLUMNS, CsvWriter, Record, Scenario, Summary, record_row, summary_json};
+use rrr3_sim::{CSV_COLUMNS, CsvWriter, Record, Scenario, Summary, summary_json};
 use serde_json::json;
 use wasm_bindgen::prelude::*;
 
@@ -419,7 +419,7 @@ impl RunOutput {
                 CSV_COLUMNS.join(", ")
             ))
         })?;
-        let v: Vec<f64> = self.records.iter().map(|r| record_row(r)[k]).collect();
+        let v: Vec<f64> = self.records.iter().map(|r| r.csv_row()[k]).collect();
         Ok(Float64Array::from(v.as_slice()))
     }
     /// The tracking error `|e| = hypot(ex, ey)` of each record, metres.
@@ -433,7 +433,7 @@ impl RunOutput {
             .records
             .iter()
             .map(|r| {
-                let row = record_row(r);
+                let row = r.csv_row();
                 row[ix].hypot(row[iy])
             })
             .collect();

@@ -192,7 +192,7 @@ pub(crate) fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
     if was_interrupted {
         eprintln!(
             "rrr3: interrupted at t = {:.4} s; the files hold the run up to there (figures not drawn)",
-            summary.t_end_s
+            summary.stats.t_end_s
         );
         return Ok(exit_interrupted());
     }
@@ -281,32 +281,35 @@ pub(crate) fn sim_context<'a>(
 
 pub(crate) fn print_summary(s: &Summary) {
     println!("status            {} ({})", s.status, s.stop_detail);
-    println!("t_end             {:.4} s", s.t_end_s);
+    println!("t_end             {:.4} s", s.stats.t_end_s);
     println!(
         "alpha range       [{:.4}, {:.4}] rad = [{:.2}, {:.2}] deg",
-        s.alpha_min_rad,
-        s.alpha_max_rad,
-        s.alpha_min_rad.to_degrees(),
-        s.alpha_max_rad.to_degrees()
+        s.stats.alpha_min_rad,
+        s.stats.alpha_max_rad,
+        s.stats.alpha_min_rad.to_degrees(),
+        s.stats.alpha_max_rad.to_degrees()
     );
     println!(
         "min |S|           {:.4e} at t = {:.4} s",
-        s.s_min_abs, s.t_s_min_abs_s
+        s.stats.s_min_abs, s.stats.t_s_min_abs_s
     );
-    println!("max |e|           {:.3e} m", s.e_max_m);
+    println!("max |e|           {:.3e} m", s.stats.e_max_m);
     for j in 0..3 {
         println!(
             "tau{}              [{:+.4}, {:+.4}] N·m   max |tau_s| {:.4} N·m",
             j + 1,
-            s.tau_min_nm[j],
-            s.tau_max_nm[j],
-            s.tau_s_max_abs_nm[j]
+            s.stats.tau_min_nm[j],
+            s.stats.tau_max_nm[j],
+            s.stats.tau_s_max_abs_nm[j]
         );
     }
-    println!("loop residual     {:.2e} m (max)", s.loop_residual_max);
+    println!(
+        "loop residual     {:.2e} m (max)",
+        s.stats.loop_residual_max
+    );
     println!(
         "energy residual   {:.2e} J (max |ΔT − ∫τ·θ̇ dt|)",
-        s.energy_residual_j
+        s.stats.energy_residual_j
     );
     println!(
         "steps             {} ({} evaluations) in {:.3} s wall",

@@ -4,8 +4,10 @@
 
 use super::*;
 
-/// One recorded instant of a run.
+/// One recorded instant of a run (`#[non_exhaustive]`: made by a run, or read back from
+/// `timeseries.csv` by [`crate::read_timeseries`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct Record {
     /// Time, seconds.
     pub t_s: f64,
@@ -71,6 +73,23 @@ pub struct RunResult {
     pub rejected_steps: usize,
     /// Derivative evaluations (FK + dynamics + control).
     pub evaluations: usize,
+}
+
+impl RunResult {
+    /// A run that made nothing: no records, no steps (the shape of a result, for
+    /// [`crate::Summary::columns`]).
+    pub(crate) fn empty() -> Self {
+        Self {
+            records: Vec::new(),
+            records_written: 0,
+            stats: RunStats::new(),
+            stop: StopReason::Completed,
+            wall_time_s: 0.0,
+            steps: 0,
+            rejected_steps: 0,
+            evaluations: 0,
+        }
+    }
 }
 
 /// Which written records a run keeps in [`RunResult::records`].

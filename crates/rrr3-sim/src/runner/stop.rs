@@ -215,14 +215,7 @@ impl StopReason {
             }
             StopReason::NonFiniteState { t_s } => format!("non-finite state at t = {t_s:.4} s"),
             StopReason::Failed { t_s, error } => {
-                let mut msg = format!("failed at t = {t_s:.4} s: {error}");
-                let mut src = std::error::Error::source(error);
-                while let Some(e) = src {
-                    msg.push_str(": ");
-                    msg.push_str(&e.to_string());
-                    src = e.source();
-                }
-                msg
+                format!("failed at t = {t_s:.4} s: {}", crate::error_chain(error))
             }
             StopReason::StepSizeTooSmall { t_s, h_s } => {
                 format!("step size {h_s:.3e} s too small at t = {t_s:.4} s")
