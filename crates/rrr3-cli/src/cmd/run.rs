@@ -117,16 +117,7 @@ pub(crate) fn apply_overrides(sc: &mut Scenario, a: &RunArgs) -> Result<()> {
 pub(crate) fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
     let (mut sc, base) = load_scenario(a.config.as_deref())?;
     apply_overrides(&mut sc, a)?;
-    let snapshots = match &a.snapshots {
-        Some(t) => {
-            let ts = parse_list(t, "--snapshots")?;
-            if let Some(bad) = ts.iter().find(|t| **t < 0.0) {
-                bail!("--snapshots: {bad} is negative; times are seconds from the start");
-            }
-            Snapshots::Times(ts)
-        }
-        None => Snapshots::Paper,
-    };
+    let snapshots = snapshots_of(a)?;
     let sim = sc.build(&base)?;
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("creating output directory {}", a.out.display()))?;
@@ -146,21 +137,7 @@ pub(crate) fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
     } else {
         KeepRecords::AtMost(FIGURE_RECORDS)
     };
-    let clock = Instant::now();
-    let mut last = 0.0;
-    let total = sc.run.duration_s;
-    let mut progress = |t: f64| {
-        let w = clock.elapsed().as_secs_f64();
-        if w > 1.0 && w - last > 0.5 {
-            last = w;
-            eprint!("\rrrr3: t = {t:.3} / {total:.3} s");
-            let _ = std::io::stderr().flush();
-        }
-    };
-    let (run, summary) = run_to_files(&a.out, &sc, &sim, keep, &stop, Some(&mut progress))?;
-    if last > 0.0 {
-        eprintln!();
-    }
+    let (run, summary) = run_with_progress(&a.out, &sc, &sim, keep, &stop)?;
     if !a.quiet {
         print_summary(&summary);
     }
@@ -170,20 +147,9 @@ pub(crate) fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
         a.out.join("summary.json").display(),
         summary.records
     );
-    let interrupted = |r: &RunResult| matches!(r.stop, StopReason::Interrupted { .. });
     let mut was_interrupted = interrupted(&run);
     let baseline = if a.compare_baseline && !was_interrupted {
-        let mut bsc = sc.clone();
-        bsc.controller.kind = ControllerKind::NoAvoidance;
-        let bsim = bsc.build(&base)?;
-        let dir = a.out.join("baseline");
-        std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-        let (brun, bs) = run_to_files(&dir, &bsc, &bsim, keep, &stop, None)?;
-        eprintln!(
-            "rrr3: baseline (no-avoidance): {}; written to {}",
-            bs.stop_detail,
-            dir.display()
-        );
+        let brun = run_baseline(&a.out, &sc, &base, keep, &stop)?;
         was_interrupted |= interrupted(&brun);
         Some(RunData::from_run(&brun))
     } else {
@@ -197,27 +163,7 @@ pub(crate) fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
         return Ok(exit_interrupted());
     }
     if !a.no_plots {
-        let clock = Instant::now();
-        let data = RunData {
-            status: rrr3_plot::RunStatus::of(&run.stop),
-            records: run.records,
-        };
-        let label = controller_label(&sc);
-        let ctx = sim_context(&sc, &sim, &label);
-        let opts = RunFigureOptions {
-            snapshots,
-            ..RunFigureOptions::paper()
-        };
-        // The analysis layer computes the maps the figures draw.
-        let spec = opts.map_spec(&ctx, &data, baseline.as_ref())?;
-        let maps = rrr3_analysis::run_maps(ctx.manipulator, ctx.mode, sim.reference(), &spec)?;
-        let figs = write_run_figures(&a.out, &ctx, &data, baseline.as_ref(), &maps, &opts)?;
-        eprintln!(
-            "rrr3: wrote {} figures (SVG and PNG) into {} in {:.2} s",
-            figs.len(),
-            a.out.display(),
-            clock.elapsed().as_secs_f64()
-        );
+        draw_figures(&a.out, &sc, &sim, run, baseline.as_ref(), snapshots)?;
     }
     Ok(if summary.status == Outcome::Completed {
         ExitCode::SUCCESS
@@ -225,6 +171,105 @@ pub(crate) fn cmd_run(a: &RunArgs) -> Result<ExitCode> {
         eprintln!("rrr3: run failed: {}", summary.stop_detail);
         ExitCode::from(1)
     })
+}
+
+/// The instants of the S(x, y) snapshots: `--snapshots`, else the paper's.
+fn snapshots_of(a: &RunArgs) -> Result<Snapshots> {
+    Ok(match &a.snapshots {
+        Some(t) => {
+            let ts = parse_list(t, "--snapshots")?;
+            if let Some(bad) = ts.iter().find(|t| **t < 0.0) {
+                bail!("--snapshots: {bad} is negative; times are seconds from the start");
+            }
+            Snapshots::Times(ts)
+        }
+        None => Snapshots::Paper,
+    })
+}
+
+fn interrupted(r: &RunResult) -> bool {
+    matches!(r.stop, StopReason::Interrupted { .. })
+}
+
+/// [`run_to_files`] with the simulated time on stderr (from one second of wall time on, every
+/// half second), the line ended after the run.
+fn run_with_progress(
+    dir: &Path,
+    sc: &Scenario,
+    sim: &Simulation,
+    keep: KeepRecords,
+    stop: &AtomicBool,
+) -> Result<(RunResult, Summary)> {
+    let clock = Instant::now();
+    let mut last = 0.0;
+    let total = sc.run.duration_s;
+    let mut progress = |t: f64| {
+        let w = clock.elapsed().as_secs_f64();
+        if w > 1.0 && w - last > 0.5 {
+            last = w;
+            eprint!("\rrrr3: t = {t:.3} / {total:.3} s");
+            let _ = std::io::stderr().flush();
+        }
+    };
+    let done = run_to_files(dir, sc, sim, keep, stop, Some(&mut progress))?;
+    if last > 0.0 {
+        eprintln!();
+    }
+    Ok(done)
+}
+
+/// `--compare-baseline`: the scenario with the no-avoidance controller, into `out/baseline/`.
+fn run_baseline(
+    out: &Path,
+    sc: &Scenario,
+    base: &Path,
+    keep: KeepRecords,
+    stop: &AtomicBool,
+) -> Result<RunResult> {
+    let mut bsc = sc.clone();
+    bsc.controller.kind = ControllerKind::NoAvoidance;
+    let bsim = bsc.build(base)?;
+    let dir = out.join("baseline");
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    let (brun, bs) = run_to_files(&dir, &bsc, &bsim, keep, stop, None)?;
+    eprintln!(
+        "rrr3: baseline (no-avoidance): {}; written to {}",
+        bs.stop_detail,
+        dir.display()
+    );
+    Ok(brun)
+}
+
+/// The run's figures into `out`: the analysis layer computes the maps, plot draws them.
+fn draw_figures(
+    out: &Path,
+    sc: &Scenario,
+    sim: &Simulation,
+    run: RunResult,
+    baseline: Option<&RunData>,
+    snapshots: Snapshots,
+) -> Result<()> {
+    let clock = Instant::now();
+    let data = RunData {
+        status: rrr3_plot::RunStatus::of(&run.stop),
+        records: run.records,
+    };
+    let label = controller_label(sc);
+    let ctx = sim_context(sc, sim, &label);
+    let opts = RunFigureOptions {
+        snapshots,
+        ..RunFigureOptions::paper()
+    };
+    let spec = opts.map_spec(&ctx, &data, baseline)?;
+    let maps = rrr3_analysis::run_maps(ctx.manipulator, ctx.mode, sim.reference(), &spec)?;
+    let figs = write_run_figures(out, &ctx, &data, baseline, &maps, &opts)?;
+    eprintln!(
+        "rrr3: wrote {} figures (SVG and PNG) into {} in {:.2} s",
+        figs.len(),
+        out.display(),
+        clock.elapsed().as_secs_f64()
+    );
+    Ok(())
 }
 
 /// Runs `sim` into the run directory `dir` (`rrr3_sim::RunDirWriter`): scenario.toml first,
