@@ -12,7 +12,9 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use anyhow::{Context, Result, anyhow, bail};
 use rrr3_plot::{Formats, SweepAxis, SweepCell, SweepFigure, write_sweep_figures};
-use rrr3_sim::{Grid, GridAxis, Outcome, Scenario, Shard, SweepFile, run_grid_with_progress};
+use rrr3_sim::{
+    Grid, GridAxis, GridRow, Outcome, Scenario, Shard, SweepFile, run_grid_with_progress,
+};
 use serde_json::{Map, Value};
 
 use crate::common::load_scenario;
@@ -188,44 +190,8 @@ pub(crate) fn cmd_sweep(a: &SweepArgs) -> Result<std::process::ExitCode> {
         None => Shard::ALL,
     };
     let range = grid.shard_range(shard);
-    eprintln!(
-        "rrr3: sweeping {} over {} point(s){} of scenario {:?}",
-        grid.axes()
-            .iter()
-            .map(|ax| format!("{} ({})", ax.key, ax.values.len()))
-            .collect::<Vec<_>>()
-            .join(" × "),
-        grid.len(),
-        if shard == Shard::ALL {
-            String::new()
-        } else {
-            format!(", shard {shard}: points {}..{}", range.start, range.end)
-        },
-        sc.name
-    );
-    let bar = crate::common::progress_bar(range.len(), "runs");
-    let failures = AtomicUsize::new(0);
-    let on_done = |_: usize, s: &rrr3_sim::Summary| {
-        if s.status != Outcome::Completed {
-            let f = failures.fetch_add(1, Ordering::Relaxed) + 1;
-            bar.set_message(format!("({f} failed)"));
-        }
-        bar.inc(1);
-    };
-    // Ctrl-C / SIGTERM: the running runs stop, no new one starts, and the rows that ended on
-    // their own are written, marked `interrupted`.
-    let stop = crate::common::interrupt_flag()?;
-    let rows = run_grid_with_progress(
-        &sc,
-        &base_dir,
-        &grid,
-        shard,
-        a.threads,
-        &on_done,
-        Some(&stop),
-    )?;
-    let interrupted = stop.load(Ordering::Relaxed);
-    bar.finish_and_clear();
+    announce(&grid, shard, &sc);
+    let (rows, interrupted) = run_with_bar(&sc, &base_dir, &grid, shard, a.threads)?;
     let file = SweepFile::new(&grid, &sc, shard, &rows, interrupted)?;
     if !a.quiet {
         print_table(&file)?;
@@ -252,6 +218,53 @@ pub(crate) fn cmd_sweep(a: &SweepArgs) -> Result<std::process::ExitCode> {
         return Ok(crate::common::exit_interrupted());
     }
     Ok(std::process::ExitCode::SUCCESS)
+}
+
+/// The line on stderr that says what is about to run.
+fn announce(grid: &Grid, shard: Shard, sc: &Scenario) {
+    let range = grid.shard_range(shard);
+    eprintln!(
+        "rrr3: sweeping {} over {} point(s){} of scenario {:?}",
+        grid.axes()
+            .iter()
+            .map(|ax| format!("{} ({})", ax.key, ax.values.len()))
+            .collect::<Vec<_>>()
+            .join(" × "),
+        grid.len(),
+        if shard == Shard::ALL {
+            String::new()
+        } else {
+            format!(", shard {shard}: points {}..{}", range.start, range.end)
+        },
+        sc.name
+    );
+}
+
+/// The shard's runs on `threads` threads under a progress bar that counts the failures, and
+/// whether Ctrl-C / SIGTERM interrupted them.
+fn run_with_bar(
+    sc: &Scenario,
+    base_dir: &Path,
+    grid: &Grid,
+    shard: Shard,
+    threads: usize,
+) -> Result<(Vec<GridRow>, bool)> {
+    let bar = crate::common::progress_bar(grid.shard_range(shard).len(), "runs");
+    let failures = AtomicUsize::new(0);
+    let on_done = |_: usize, s: &rrr3_sim::Summary| {
+        if s.status != Outcome::Completed {
+            let f = failures.fetch_add(1, Ordering::Relaxed) + 1;
+            bar.set_message(format!("({f} failed)"));
+        }
+        bar.inc(1);
+    };
+    // Ctrl-C / SIGTERM: the running runs stop, no new one starts, and the rows that ended on
+    // their own are written, marked `interrupted`.
+    let stop = crate::common::interrupt_flag()?;
+    let rows = run_grid_with_progress(sc, base_dir, grid, shard, threads, &on_done, Some(&stop))?;
+    let interrupted = stop.load(Ordering::Relaxed);
+    bar.finish_and_clear();
+    Ok((rows, interrupted))
 }
 
 /// `rrr3 sweep merge`: the shards' rows, checked to be one grid of one scenario, each point
