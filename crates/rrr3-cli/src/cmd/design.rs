@@ -164,21 +164,7 @@ fn tasks_of(a: &DesignArgs) -> Result<Vec<Task>> {
 }
 
 pub(crate) fn cmd_design(a: &DesignArgs) -> Result<ExitCode> {
-    if a.budget == 0 {
-        return Err(anyhow!("--budget: at least 1 design"));
-    }
-    let vars = a
-        .vary
-        .iter()
-        .map(|v| Var::parse(v))
-        .collect::<Result<Vec<_>, _>>()?;
-    let objectives = a.objective.iter().map(|o| o.objective()).collect();
-    let p = Problem::new(tasks_of(a)?, vars, objectives, a.max_extent_m)?;
-    let options = SearchOptions {
-        budget: a.budget,
-        seed: a.seed,
-        particles: a.particles,
-    };
+    let (p, options) = problem_of(a)?;
     eprintln!(
         "rrr3: design over {} ({} task(s)), {} designs, {} particles, seed {}",
         p.vars()
@@ -191,24 +177,7 @@ pub(crate) fn cmd_design(a: &DesignArgs) -> Result<ExitCode> {
         options.particles_for(p.vars().len()),
         a.seed
     );
-    let bar = crate::common::progress_bar(a.budget, "designs");
-    let best_so_far = Mutex::new(0.0f64);
-    let on_done = |e: &Evaluation| {
-        if let Ok(mut b) = best_so_far.lock()
-            && e.margin > *b
-        {
-            *b = e.margin;
-            bar.set_message(format!("best margin {:.4}", e.margin));
-        }
-        bar.inc(1);
-    };
-    let stop = crate::common::interrupt_flag()?;
-    let threads = Threads::new(a.threads)
-        .with_interrupt(&stop)
-        .with_on_done(&on_done);
-    let run = rrr3_design::search(&p, &options, &threads)?;
-    bar.finish_and_clear();
-    let interrupted = run.interrupted || stop.load(Ordering::Relaxed);
+    let (run, interrupted) = search_with_bar(a, &p, &options)?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&run.to_json(&p))?);
     } else {
@@ -246,6 +215,54 @@ pub(crate) fn cmd_design(a: &DesignArgs) -> Result<ExitCode> {
         }
     );
     Ok(ExitCode::from(1))
+}
+
+/// The problem (tasks, `--vary`, `--objective`, `--max-extent-m`) and the search's options.
+fn problem_of(a: &DesignArgs) -> Result<(Problem, SearchOptions)> {
+    if a.budget == 0 {
+        return Err(anyhow!("--budget: at least 1 design"));
+    }
+    let vars = a
+        .vary
+        .iter()
+        .map(|v| Var::parse(v))
+        .collect::<Result<Vec<_>, _>>()?;
+    let objectives = a.objective.iter().map(|o| o.objective()).collect();
+    let p = Problem::new(tasks_of(a)?, vars, objectives, a.max_extent_m)?;
+    let options = SearchOptions {
+        budget: a.budget,
+        seed: a.seed,
+        particles: a.particles,
+    };
+    Ok((p, options))
+}
+
+/// The search on `--threads` threads under a progress bar that shows the best margin so far,
+/// and whether Ctrl-C / SIGTERM interrupted it.
+fn search_with_bar(
+    a: &DesignArgs,
+    p: &Problem,
+    options: &SearchOptions,
+) -> Result<(DesignRun, bool)> {
+    let bar = crate::common::progress_bar(a.budget, "designs");
+    let best_so_far = Mutex::new(0.0f64);
+    let on_done = |e: &Evaluation| {
+        if let Ok(mut b) = best_so_far.lock()
+            && e.margin > *b
+        {
+            *b = e.margin;
+            bar.set_message(format!("best margin {:.4}", e.margin));
+        }
+        bar.inc(1);
+    };
+    let stop = crate::common::interrupt_flag()?;
+    let threads = Threads::new(a.threads)
+        .with_interrupt(&stop)
+        .with_on_done(&on_done);
+    let run = rrr3_design::search(p, options, &threads)?;
+    bar.finish_and_clear();
+    let interrupted = run.interrupted || stop.load(Ordering::Relaxed);
+    Ok((run, interrupted))
 }
 
 /// A robot of the figures: its label, scenario, parts, corridor (first task) and start.
