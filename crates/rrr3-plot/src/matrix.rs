@@ -151,9 +151,16 @@ impl Painter for MatrixFigure<'_> {
             &self.m.title,
             "each cell is one run; column groups are controllers, columns their gain k (N·m)",
         )?;
+        self.draw_header(&area)?;
+        self.draw_cells(&area)?;
+        self.draw_legend(&area)
+    }
+}
+
+impl MatrixFigure<'_> {
+    /// Group headers and column labels.
+    fn draw_header<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult<(), DB> {
         let centre = Pos::new(HPos::Center, VPos::Center);
-        let right = Pos::new(HPos::Right, VPos::Center);
-        // Group headers and column labels.
         let mut c0 = 0;
         for grp in &self.m.groups {
             let x0 = self.m.column_x(c0).0;
@@ -177,7 +184,12 @@ impl Painter for MatrixFigure<'_> {
             }
             c0 += grp.columns.len();
         }
-        // Cells.
+        Ok(())
+    }
+
+    /// The row labels and the cells.
+    fn draw_cells<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult<(), DB> {
+        let right = Pos::new(HPos::Right, VPos::Center);
         for (r, (label, row)) in self.m.rows.iter().zip(&self.m.cells).enumerate() {
             let y = HEADER_H + r as i32 * CELL_H;
             area.draw(&Text::new(
@@ -199,7 +211,11 @@ impl Painter for MatrixFigure<'_> {
                 }
             }
         }
-        // Legend.
+        Ok(())
+    }
+
+    /// The outcomes' colours, in two rows of three below the cells.
+    fn draw_legend<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult<(), DB> {
         let y = HEADER_H + self.m.rows.len() as i32 * CELL_H + 14;
         let items = [
             (
