@@ -119,9 +119,7 @@ impl Painter for Diagram<'_> {
         let area = title_block(root, &self.f.title, &self.f.subtitle)?;
         let (body, legend) = area.split_vertically(area.dim_in_pixel().1 as i32 - 40);
         let panels = body.split_evenly((2, 1));
-        let pts = || self.f.series.iter().flat_map(|s| s.points.iter());
-        let (x0, x1) = decades(pts().map(|p| p.wall_s));
-        type Metric = fn(&WorkPrecisionPoint) -> f64;
+        let x_range = decades(self.points().map(|p| p.wall_s));
         let metrics: [(&str, Metric); 2] = [
             ("max |α − α_ref| (rad)", |p| p.alpha_error_rad),
             ("max |r − r_ref| of the centroid (m)", |p| {
@@ -129,81 +127,7 @@ impl Painter for Diagram<'_> {
             }),
         ];
         for (k, (panel, (desc, value))) in panels.iter().zip(metrics).enumerate() {
-            let floor = self.f.floor.map(|(a, r)| if k == 0 { a } else { r });
-            let (y0, y1) = decades(
-                pts()
-                    .map(value)
-                    .chain(self.f.target.filter(|_| k == 0).map(|t| t.1))
-                    .chain(floor),
-            );
-            let mut chart = ChartBuilder::on(panel)
-                .margin(10)
-                .margin_right(30)
-                .x_label_area_size(45)
-                .y_label_area_size(80)
-                .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())?;
-            chart
-                .configure_mesh()
-                .x_desc("wall time of the 2.5 s run (s)")
-                .y_desc(desc)
-                .x_label_formatter(&|x| format!("{x:.0e}"))
-                .y_label_formatter(&|y| format!("{y:.0e}"))
-                .label_style(font(13))
-                .axis_desc_style(font(14))
-                .draw()?;
-            if k == 0
-                && let Some((tw, te)) = self.f.target
-            {
-                let dash = RGBColor(120, 120, 120).stroke_width(1);
-                chart.draw_series(DashedLineSeries::new(
-                    vec![(x0, te), (tw, te), (tw, y0)],
-                    6,
-                    4,
-                    dash,
-                ))?;
-                chart.draw_series(std::iter::once(Text::new(
-                    "target",
-                    (tw * 1.08, te * 1.5),
-                    font(12).color(&RGBColor(90, 90, 90)),
-                )))?;
-            }
-            if let Some(fl) = floor {
-                let grey = RGBColor(150, 150, 150);
-                chart.draw_series(DashedLineSeries::new(
-                    vec![(x0, fl), (x1, fl)],
-                    2,
-                    4,
-                    grey.stroke_width(1),
-                ))?;
-                chart.draw_series(std::iter::once(Text::new(
-                    "reference known to here",
-                    (x0 * 1.15, fl * 0.6),
-                    font(12).color(&RGBColor(90, 90, 90)),
-                )))?;
-            }
-            for (i, s) in self.f.series.iter().enumerate() {
-                let c = COLOURS[i % COLOURS.len()];
-                let xy: Vec<(f64, f64)> = s
-                    .points
-                    .iter()
-                    .map(|p| (p.wall_s, value(p)))
-                    .filter(|(x, y)| x.is_finite() && *x > 0.0 && y.is_finite() && *y > 0.0)
-                    .collect();
-                chart.draw_series(LineSeries::new(xy.iter().copied(), c.stroke_width(2)))?;
-                chart.draw_series(xy.iter().map(|&p| Circle::new(p, 4, c.filled())))?;
-                chart.draw_series(
-                    s.points
-                        .iter()
-                        .filter(|p| p.wall_s > 0.0 && value(p) > 0.0)
-                        .map(|p| {
-                            Text::new(
-                                p.label.clone(),
-                                (p.wall_s * 1.08, value(p)),
-                                font(11).color(&c),
-                            )
-                        }),
-                )?;
-            }
+            self.panel(panel, k == 0, x_range, desc, value)?;
         }
         let keys: Vec<(Key, String)> = self
             .f
@@ -220,4 +144,114 @@ impl Painter for Diagram<'_> {
         legend_strip(&legend, &keys, keys.len().max(1))?;
         Ok(())
     }
+}
+
+/// What a panel plots of a point.
+type Metric = fn(&WorkPrecisionPoint) -> f64;
+
+/// A panel's chart: log–log.
+type LogChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<LogCoord<f64>, LogCoord<f64>>>;
+
+impl Diagram<'_> {
+    fn points(&self) -> impl Iterator<Item = &WorkPrecisionPoint> {
+        self.f.series.iter().flat_map(|s| s.points.iter())
+    }
+
+    /// One panel: `value` (labelled `desc`) against the wall time; the first (the α error)
+    /// also has the target.
+    fn panel<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        first: bool,
+        (x0, x1): (f64, f64),
+        desc: &str,
+        value: Metric,
+    ) -> DrawResult<(), DB> {
+        let floor = self.f.floor.map(|(a, r)| if first { a } else { r });
+        let target = self.f.target.filter(|_| first);
+        let (y0, y1) = decades(
+            self.points()
+                .map(value)
+                .chain(target.map(|t| t.1))
+                .chain(floor),
+        );
+        let mut chart = ChartBuilder::on(area)
+            .margin(10)
+            .margin_right(30)
+            .x_label_area_size(45)
+            .y_label_area_size(80)
+            .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())?;
+        chart
+            .configure_mesh()
+            .x_desc("wall time of the 2.5 s run (s)")
+            .y_desc(desc)
+            .x_label_formatter(&|x| format!("{x:.0e}"))
+            .y_label_formatter(&|y| format!("{y:.0e}"))
+            .label_style(font(13))
+            .axis_desc_style(font(14))
+            .draw()?;
+        if let Some((tw, te)) = target {
+            let dash = RGBColor(120, 120, 120).stroke_width(1);
+            chart.draw_series(DashedLineSeries::new(
+                vec![(x0, te), (tw, te), (tw, y0)],
+                6,
+                4,
+                dash,
+            ))?;
+            chart.draw_series(std::iter::once(Text::new(
+                "target",
+                (tw * 1.08, te * 1.5),
+                font(12).color(&RGBColor(90, 90, 90)),
+            )))?;
+        }
+        if let Some(fl) = floor {
+            let grey = RGBColor(150, 150, 150);
+            chart.draw_series(DashedLineSeries::new(
+                vec![(x0, fl), (x1, fl)],
+                2,
+                4,
+                grey.stroke_width(1),
+            ))?;
+            chart.draw_series(std::iter::once(Text::new(
+                "reference known to here",
+                (x0 * 1.15, fl * 0.6),
+                font(12).color(&RGBColor(90, 90, 90)),
+            )))?;
+        }
+        for (i, s) in self.f.series.iter().enumerate() {
+            draw_line(&mut chart, s, COLOURS[i % COLOURS.len()], value)?;
+        }
+        Ok(())
+    }
+}
+
+/// One integrator's line of a panel: its points (those with positive, finite coordinates)
+/// joined, marked and labelled with their settings.
+fn draw_line<DB: DrawingBackend>(
+    chart: &mut LogChart<'_, DB>,
+    s: &WorkPrecisionSeries,
+    c: RGBColor,
+    value: Metric,
+) -> DrawResult<(), DB> {
+    let xy: Vec<(f64, f64)> = s
+        .points
+        .iter()
+        .map(|p| (p.wall_s, value(p)))
+        .filter(|(x, y)| x.is_finite() && *x > 0.0 && y.is_finite() && *y > 0.0)
+        .collect();
+    chart.draw_series(LineSeries::new(xy.iter().copied(), c.stroke_width(2)))?;
+    chart.draw_series(xy.iter().map(|&p| Circle::new(p, 4, c.filled())))?;
+    chart.draw_series(
+        s.points
+            .iter()
+            .filter(|p| p.wall_s > 0.0 && value(p) > 0.0)
+            .map(|p| {
+                Text::new(
+                    p.label.clone(),
+                    (p.wall_s * 1.08, value(p)),
+                    font(11).color(&c),
+                )
+            }),
+    )?;
+    Ok(())
 }
