@@ -115,13 +115,113 @@ struct Line1d<'a> {
     f: &'a SweepFigure,
 }
 
+/// The 1-D figure's x axis: the key's values (or, for values that are not all numbers, the
+/// categories' indices), their range, and their labels.
+struct XAxis<'a> {
+    key: &'a str,
+    xs: Vec<f64>,
+    range: (f64, f64),
+    /// The labels of a categorical axis; `None` for a numeric one.
+    categories: Option<&'a [String]>,
+}
+
+impl XAxis<'_> {
+    /// The label at `x`: a category's at its index (none between), a number as itself.
+    fn label(&self, x: &f64) -> String {
+        match self.categories {
+            Some(labels) => {
+                let i = x.round();
+                if (x - i).abs() < 1e-9 && i >= 0.0 && (i as usize) < labels.len() {
+                    labels[i as usize].clone()
+                } else {
+                    String::new()
+                }
+            }
+            None => format!("{x}"),
+        }
+    }
+
+    /// How many labels the mesh asks for.
+    fn n_labels(&self) -> usize {
+        match self.categories {
+            Some(labels) => labels.len() + 2,
+            None => 10,
+        }
+    }
+}
+
 impl Line1d<'_> {
-    fn xs(&self) -> Vec<f64> {
+    fn x_axis(&self) -> XAxis<'_> {
         let a = &self.f.axes[0];
-        match &a.numbers {
+        let xs = match &a.numbers {
             Some(v) => v.clone(),
             None => (0..a.labels.len()).map(|i| i as f64).collect(),
+        };
+        XAxis {
+            key: a.key.as_str(),
+            range: padded_range(xs.iter().copied()),
+            xs,
+            categories: a.numbers.is_none().then_some(a.labels.as_slice()),
         }
+    }
+
+    /// One panel: `value` (labelled `desc`) of every cell against the key, each point in the
+    /// colour of its outcome.
+    fn panel<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        axis: &XAxis<'_>,
+        desc: &str,
+        value: Metric,
+    ) -> DrawResult<(), DB> {
+        let ys: Vec<Option<f64>> = self
+            .f
+            .cells
+            .iter()
+            .map(|c| value(c).filter(|v| v.is_finite()))
+            .collect();
+        let (y0, y1) = if desc.starts_with("outcome") {
+            (-0.2, 1.2)
+        } else {
+            padded_range(ys.iter().flatten().copied())
+        };
+        let (x0, x1) = axis.range;
+        let mut chart = ChartBuilder::on(area)
+            .margin(10)
+            .margin_right(25)
+            .x_label_area_size(40)
+            .y_label_area_size(75)
+            .build_cartesian_2d(x0..x1, y0..y1)?;
+        chart
+            .configure_mesh()
+            .x_labels(axis.n_labels())
+            .x_label_formatter(&|v| axis.label(v))
+            .max_light_lines(1)
+            .x_desc(axis.key)
+            .y_desc(desc)
+            .label_style(font(13))
+            .axis_desc_style(font(14))
+            .draw()?;
+        let pts: Vec<(f64, f64)> = axis
+            .xs
+            .iter()
+            .zip(&ys)
+            .filter_map(|(x, y)| y.map(|y| (*x, y)))
+            .collect();
+        chart.draw_series(LineSeries::new(
+            pts.iter().copied(),
+            RGBColor(150, 150, 150).stroke_width(1),
+        ))?;
+        chart.draw_series(axis.xs.iter().zip(&ys).zip(&self.f.cells).filter_map(
+            |((x, y), c)| {
+                let colour = match outcome(c) {
+                    CellOutcome::Completed { .. } => RGBColor(0, 109, 44),
+                    other => cell_colour(&other),
+                };
+                y.map(|y| Circle::new((*x, y), 4, colour.filled()))
+            },
+        ))?;
+        Ok(())
     }
 }
 
@@ -137,7 +237,6 @@ impl Painter for Line1d<'_> {
     }
     fn paint<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<(), DB> {
         root.fill(&WHITE)?;
-        let axis = &self.f.axes[0];
         let done = self.f.cells.iter().filter(|c| c.completed).count();
         let area = title_block(
             root,
@@ -149,27 +248,7 @@ impl Painter for Line1d<'_> {
         )?;
         let (body, legend) = area.split_vertically(area.dim_in_pixel().1 as i32 - 50);
         let panels = body.split_evenly((3, 1));
-        let xs = self.xs();
-        let (x0, x1) = padded_range(xs.iter().copied());
-        let categorical = axis.numbers.is_none();
-        let labels = axis.labels.clone();
-        let xfmt = move |x: &f64| -> String {
-            if categorical {
-                let i = x.round();
-                if (x - i).abs() < 1e-9 && i >= 0.0 && (i as usize) < labels.len() {
-                    labels[i as usize].clone()
-                } else {
-                    String::new()
-                }
-            } else {
-                format!("{x}")
-            }
-        };
-        let n_labels = if categorical {
-            axis.labels.len() + 2
-        } else {
-            10
-        };
+        let axis = self.x_axis();
         let series: [(&str, Metric); 3] = [
             ("outcome (1: completed)", |c| {
                 Some(if c.completed { 1.0 } else { 0.0 })
@@ -178,51 +257,7 @@ impl Painter for Line1d<'_> {
             ("max |τ| (N·m)", |c| c.tau_max_abs_nm),
         ];
         for (panel, (desc, value)) in panels.iter().zip(series.iter()) {
-            let ys: Vec<Option<f64>> = self
-                .f
-                .cells
-                .iter()
-                .map(|c| value(c).filter(|v| v.is_finite()))
-                .collect();
-            let (y0, y1) = if desc.starts_with("outcome") {
-                (-0.2, 1.2)
-            } else {
-                padded_range(ys.iter().flatten().copied())
-            };
-            let mut chart = ChartBuilder::on(panel)
-                .margin(10)
-                .margin_right(25)
-                .x_label_area_size(40)
-                .y_label_area_size(75)
-                .build_cartesian_2d(x0..x1, y0..y1)?;
-            chart
-                .configure_mesh()
-                .x_labels(n_labels)
-                .x_label_formatter(&xfmt)
-                .max_light_lines(1)
-                .x_desc(axis.key.as_str())
-                .y_desc(*desc)
-                .label_style(font(13))
-                .axis_desc_style(font(14))
-                .draw()?;
-            let pts: Vec<(f64, f64)> = xs
-                .iter()
-                .zip(&ys)
-                .filter_map(|(x, y)| y.map(|y| (*x, y)))
-                .collect();
-            chart.draw_series(LineSeries::new(
-                pts.iter().copied(),
-                RGBColor(150, 150, 150).stroke_width(1),
-            ))?;
-            chart.draw_series(xs.iter().zip(&ys).zip(&self.f.cells).filter_map(
-                |((x, y), c)| {
-                    let colour = match outcome(c) {
-                        CellOutcome::Completed { .. } => RGBColor(0, 109, 44),
-                        other => cell_colour(&other),
-                    };
-                    y.map(|y| Circle::new((*x, y), 4, colour.filled()))
-                },
-            ))?;
+            self.panel(panel, &axis, desc, *value)?;
         }
         let mut keys = vec![(Key::Patch(RGBColor(0, 109, 44)), "completed".to_string())];
         keys.extend(failure_keys());
