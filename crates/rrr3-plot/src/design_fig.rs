@@ -130,33 +130,7 @@ impl Painter for Front<'_> {
         root.fill(&WHITE)?;
         let area = title_block(root, &self.f.title, &self.f.subtitle)?;
         let (body, legend) = area.split_vertically(area.dim_in_pixel().1 as i32 - 50);
-        let all = || {
-            self.f
-                .designs
-                .iter()
-                .chain(&self.f.front)
-                .chain(self.f.baseline.iter())
-                .chain(self.f.best.iter())
-                .filter(|(m, o)| m.is_finite() && o.is_finite())
-        };
-        let (x0, x1) = padded_range(all().map(|p| p.0));
-        // The objective's axis shows the front and the marks with room to spare (four times
-        // their largest value); designs above it are counted in the legend, not drawn.
-        let marks = self
-            .f
-            .front
-            .iter()
-            .chain(self.f.baseline.iter())
-            .chain(self.f.best.iter())
-            .map(|p| p.1)
-            .filter(|v| v.is_finite())
-            .fold(f64::NEG_INFINITY, f64::max);
-        let cap = if marks.is_finite() && marks > 0.0 {
-            4.0 * marks
-        } else {
-            f64::INFINITY
-        };
-        let (y0, y1) = padded_range(all().map(|p| p.1).filter(|v| *v <= cap));
+        let ((x0, x1), (y0, y1)) = self.ranges();
         let shown = |p: &&(f64, f64)| p.1 <= y1 && p.1 >= y0;
         let hidden = self.f.designs.iter().filter(|p| !shown(p)).count();
         let mut chart = ChartBuilder::on(&body)
@@ -194,22 +168,60 @@ impl Painter for Front<'_> {
                 chart.draw_series(std::iter::once(TriangleMarker::new(p, 9, c.filled())))?;
             }
         }
-        let keys = vec![
-            (
-                Key::Patch(GREY),
-                if hidden > 0 {
-                    format!("evaluated designs ({hidden} above the axis)")
-                } else {
-                    "evaluated designs".to_string()
-                },
-            ),
-            (Key::Line(FRONT.stroke_width(2)), "Pareto front".to_string()),
-            (Key::Patch(BASELINE), "the scenario's robot".to_string()),
-            (Key::Patch(BEST), "best margin".to_string()),
-        ];
+        let keys = legend_keys(hidden);
         legend_strip(&legend, &keys, 2)?;
         Ok(())
     }
+}
+
+impl Front<'_> {
+    /// The axes' ranges: the margin over every design, the objective over the front and the
+    /// marks with room to spare (four times their largest value); designs above it are
+    /// counted in the legend, not drawn.
+    fn ranges(&self) -> ((f64, f64), (f64, f64)) {
+        let all = || {
+            self.f
+                .designs
+                .iter()
+                .chain(&self.f.front)
+                .chain(self.f.baseline.iter())
+                .chain(self.f.best.iter())
+                .filter(|(m, o)| m.is_finite() && o.is_finite())
+        };
+        let x = padded_range(all().map(|p| p.0));
+        let marks = self
+            .f
+            .front
+            .iter()
+            .chain(self.f.baseline.iter())
+            .chain(self.f.best.iter())
+            .map(|p| p.1)
+            .filter(|v| v.is_finite())
+            .fold(f64::NEG_INFINITY, f64::max);
+        let cap = if marks.is_finite() && marks > 0.0 {
+            4.0 * marks
+        } else {
+            f64::INFINITY
+        };
+        (x, padded_range(all().map(|p| p.1).filter(|v| *v <= cap)))
+    }
+}
+
+/// The Pareto figure's legend; `hidden` designs are above the objective's axis.
+fn legend_keys(hidden: usize) -> Vec<(Key, String)> {
+    vec![
+        (
+            Key::Patch(GREY),
+            if hidden > 0 {
+                format!("evaluated designs ({hidden} above the axis)")
+            } else {
+                "evaluated designs".to_string()
+            },
+        ),
+        (Key::Line(FRONT.stroke_width(2)), "Pareto front".to_string()),
+        (Key::Patch(BASELINE), "the scenario's robot".to_string()),
+        (Key::Patch(BEST), "best margin".to_string()),
+    ]
 }
 
 struct Robots<'a, 'b> {
