@@ -19,28 +19,6 @@ pub fn contours(grid: &Grid, level: f64) -> Vec<Polyline> {
     // from (i, j) to (i, j+1) is 2·(j·nx + i) + 1.
     let h = |i: usize, j: usize| 2 * (j * nx + i);
     let v = |i: usize, j: usize| 2 * (j * nx + i) + 1;
-    let point_on = |e: usize| -> (f64, f64) {
-        let node = e / 2;
-        let (i, j) = (node % nx, node / nx);
-        let (i2, j2) = if e.is_multiple_of(2) {
-            (i + 1, j)
-        } else {
-            (i, j + 1)
-        };
-        let (a, b) = (
-            grid.get(i, j).unwrap_or(level),
-            grid.get(i2, j2).unwrap_or(level),
-        );
-        let w = if a != b {
-            ((level - a) / (b - a)).clamp(0.0, 1.0)
-        } else {
-            0.5
-        };
-        (
-            grid.x(i) + w * (grid.x(i2) - grid.x(i)),
-            grid.y(j) + w * (grid.y(j2) - grid.y(j)),
-        )
-    };
     let mut segs: Vec<(usize, usize)> = Vec::new();
     for j in 0..ny - 1 {
         for i in 0..nx - 1 {
@@ -58,41 +36,79 @@ pub fn contours(grid: &Grid, level: f64) -> Vec<Polyline> {
                 | ((above(b) as u8) << 1)
                 | ((above(cc) as u8) << 2)
                 | ((above(d) as u8) << 3);
-            let (bottom, right, top, left) = (h(i, j), v(i + 1, j), h(i, j + 1), v(i, j));
+            let edges = [h(i, j), v(i + 1, j), h(i, j + 1), v(i, j)];
             let centre_above = above(0.25 * (a + b + cc + d));
-            match case {
-                0 | 15 => {}
-                1 | 14 => segs.push((left, bottom)),
-                2 | 13 => segs.push((bottom, right)),
-                3 | 12 => segs.push((left, right)),
-                4 | 11 => segs.push((right, top)),
-                6 | 9 => segs.push((bottom, top)),
-                7 | 8 => segs.push((left, top)),
-                5 => {
-                    // a and cc above
-                    if centre_above {
-                        segs.push((left, top));
-                        segs.push((bottom, right));
-                    } else {
-                        segs.push((left, bottom));
-                        segs.push((right, top));
-                    }
-                }
-                10 => {
-                    // b and d above
-                    if centre_above {
-                        segs.push((left, bottom));
-                        segs.push((right, top));
-                    } else {
-                        segs.push((left, top));
-                        segs.push((bottom, right));
-                    }
-                }
-                _ => {}
-            }
+            cell_segments(case, centre_above, edges, &mut segs);
         }
     }
-    chain(&segs, point_on)
+    chain(&segs, |e| edge_point(grid, level, e))
+}
+
+/// Where the level crosses edge `e` (an edge id of [`contours`]): linear interpolation
+/// between its two nodes, an unreachable node taken as on the level.
+fn edge_point(grid: &Grid, level: f64, e: usize) -> (f64, f64) {
+    let nx = grid.nx;
+    let node = e / 2;
+    let (i, j) = (node % nx, node / nx);
+    let (i2, j2) = if e.is_multiple_of(2) {
+        (i + 1, j)
+    } else {
+        (i, j + 1)
+    };
+    let (a, b) = (
+        grid.get(i, j).unwrap_or(level),
+        grid.get(i2, j2).unwrap_or(level),
+    );
+    let w = if a != b {
+        ((level - a) / (b - a)).clamp(0.0, 1.0)
+    } else {
+        0.5
+    };
+    (
+        grid.x(i) + w * (grid.x(i2) - grid.x(i)),
+        grid.y(j) + w * (grid.y(j2) - grid.y(j)),
+    )
+}
+
+/// The segments of one cell of marching-squares case `case` (bit k set: corner k above the
+/// level, corners counter-clockwise from (i, j)), between its edges `[bottom, right, top,
+/// left]`; a saddle (cases 5 and 10) is resolved by whether the centre is above.
+fn cell_segments(
+    case: u8,
+    centre_above: bool,
+    [bottom, right, top, left]: [usize; 4],
+    segs: &mut Vec<(usize, usize)>,
+) {
+    match case {
+        0 | 15 => {}
+        1 | 14 => segs.push((left, bottom)),
+        2 | 13 => segs.push((bottom, right)),
+        3 | 12 => segs.push((left, right)),
+        4 | 11 => segs.push((right, top)),
+        6 | 9 => segs.push((bottom, top)),
+        7 | 8 => segs.push((left, top)),
+        5 => {
+            // a and cc above
+            if centre_above {
+                segs.push((left, top));
+                segs.push((bottom, right));
+            } else {
+                segs.push((left, bottom));
+                segs.push((right, top));
+            }
+        }
+        10 => {
+            // b and d above
+            if centre_above {
+                segs.push((left, bottom));
+                segs.push((right, top));
+            } else {
+                segs.push((left, top));
+                segs.push((bottom, right));
+            }
+        }
+        _ => {}
+    }
 }
 
 /// Joins segments that share edge points into polylines.
