@@ -551,98 +551,30 @@ pub fn corridor_grid(
     let (ns, na, j0) = (spec.path_samples, spec.alpha_columns, spec.start_column);
     let mut values = vec![f64::NEG_INFINITY; ns * na];
     let first = lay.bottleneck(|i, row| values[i * na..(i + 1) * na].copy_from_slice(row));
-    let window = (spec.window_cells, spec.periodic);
-    let sample = |i: usize, u: i64| -> CorridorSample {
-        let p = lay.points[i];
-        let alpha = spec.alpha_at(opts.start_alpha_rad, u - j0 as i64);
-        CorridorSample {
-            s_m: p.distance_m,
-            t_s: time_at_distance(reference, p.distance_m),
-            x_m: p.xy[0],
-            y_m: p.xy[1],
-            alpha_rad: alpha,
-            abs_s: 0.0,
-        }
-    };
-    let by_ik = |mut c: CorridorSample| -> CorridorSample {
-        let pose = rrr3_geometry::Pose {
-            x_m: c.x_m,
-            y_m: c.y_m,
-            alpha_rad: c.alpha_rad,
-        };
-        c.abs_s = abs_s_with_sign(m, mode, &pose, lay.sign);
-        c
-    };
     let fixed = {
         let mn = (0..ns)
             .map(|i| values[i * na + j0])
             .fold(f64::INFINITY, f64::min);
         if mn.is_finite() { mn } else { 0.0 }
     };
-    let (feasible, margin, profile, bottleneck) = match first {
-        Ok(mstar) if mstar > 0.0 => {
-            // Second pass: among the profiles that keep |S| ≥ m*, the one with the largest
-            // sum of |S| (the ridge), with back-pointers.
-            let second = dp::dp(&values, (ns, na), j0, window, 0.0, |v, best| {
-                let sum = v + best;
-                if v >= mstar { sum } else { f64::NEG_INFINITY }
-            });
-            let Ok((_, col)) = second.outcome else {
-                unreachable!("the first pass's optimal profile keeps |S| ≥ m*")
-            };
-            let profile: Vec<CorridorSample> = second
-                .backtrack(ns - 1, col, j0)
-                .iter()
-                .enumerate()
-                .map(|(i, &u)| by_ik(sample(i, u)))
-                .collect();
-            let b = *profile
-                .iter()
-                .min_by(|a, b| a.abs_s.total_cmp(&b.abs_s))
-                .unwrap_or(&profile[0]);
-            (b.abs_s > 0.0, b.abs_s, profile, b)
-        }
-        _ => {
-            let dead_row = match first {
-                Err(r) => r,
-                Ok(_) => ns - 1,
-            };
-            let (profile, alpha_u) = if dead_row == 0 {
-                (Vec::new(), j0 as i64)
-            } else {
-                // The best profile up to the blockage (the bottleneck pass with
-                // back-pointers over the rows before it).
-                let r = dp::dp(
-                    &values[..dead_row * na],
-                    (dead_row, na),
-                    j0,
-                    window,
-                    f64::INFINITY,
-                    dp::fmin,
-                );
-                let col = match r.outcome {
-                    Ok((_, col)) => col,
-                    Err(_) => dp::argmax(r.row(r.last_live_row)).0,
-                };
-                let u = r.backtrack(r.last_live_row, col, j0);
-                let last = *u.last().unwrap_or(&(j0 as i64));
-                (
-                    u.iter()
-                        .enumerate()
-                        .map(|(i, &u)| by_ik(sample(i, u)))
-                        .collect(),
-                    last,
-                )
-            };
-            let b = sample(dead_row, alpha_u);
-            (false, 0.0, profile, b)
-        }
+    let grid = Profiles {
+        m,
+        mode,
+        reference,
+        start_alpha_rad: opts.start_alpha_rad,
+        lay: &lay,
+        values: &values,
+    };
+    let found = match first {
+        Ok(mstar) if mstar > 0.0 => grid.ridge(mstar),
+        Ok(_) => grid.up_to_blockage(ns - 1),
+        Err(dead_row) => grid.up_to_blockage(dead_row),
     };
     Ok(CorridorGrid {
-        feasible,
-        margin,
-        bottleneck,
-        profile,
+        feasible: found.feasible,
+        margin: found.margin,
+        bottleneck: found.bottleneck,
+        profile: found.profile,
         fixed_orientation_min_abs_s: fixed,
         grid: [ns, na],
         window_cells: spec.window_cells,
@@ -650,6 +582,124 @@ pub fn corridor_grid(
         spec,
         start_sign: lay.sign,
     })
+}
+
+/// The profile [`corridor_grid`] reports, its tightest point, and whether it passes.
+struct Found {
+    feasible: bool,
+    margin: f64,
+    profile: Vec<CorridorSample>,
+    bottleneck: CorridorSample,
+}
+
+/// A corridor grid's values after the first (bottleneck) pass, and what turns its nodes
+/// back into poses on the path: the second passes of [`corridor_grid`].
+struct Profiles<'a> {
+    m: &'a Manipulator,
+    mode: WorkingMode,
+    reference: &'a Reference,
+    start_alpha_rad: f64,
+    lay: &'a Layout,
+    /// `|S|` (signed to the start's side) of every node, row-major, `NEG_INFINITY` where the
+    /// first pass did not compute it.
+    values: &'a [f64],
+}
+
+impl Profiles<'_> {
+    /// The node of row `i` and column `u` as a sample on the path (its `|S|` left 0).
+    fn sample(&self, i: usize, u: i64) -> CorridorSample {
+        let spec = &self.lay.spec;
+        let p = self.lay.points[i];
+        let alpha = spec.alpha_at(self.start_alpha_rad, u - spec.start_column as i64);
+        CorridorSample {
+            s_m: p.distance_m,
+            t_s: time_at_distance(self.reference, p.distance_m),
+            x_m: p.xy[0],
+            y_m: p.xy[1],
+            alpha_rad: alpha,
+            abs_s: 0.0,
+        }
+    }
+
+    /// The sample with its `|S|` by IK (0 on the other side of S = 0 from the start).
+    fn by_ik(&self, mut c: CorridorSample) -> CorridorSample {
+        let pose = rrr3_geometry::Pose {
+            x_m: c.x_m,
+            y_m: c.y_m,
+            alpha_rad: c.alpha_rad,
+        };
+        c.abs_s = abs_s_with_sign(self.m, self.mode, &pose, self.lay.sign);
+        c
+    }
+
+    /// The nodes of a back-tracked profile as samples by IK.
+    fn samples(&self, columns: &[i64]) -> Vec<CorridorSample> {
+        columns
+            .iter()
+            .enumerate()
+            .map(|(i, &u)| self.by_ik(self.sample(i, u)))
+            .collect()
+    }
+
+    /// A corridor of bottleneck `mstar > 0` exists. Second pass: among the profiles that
+    /// keep |S| ≥ m*, the one with the largest sum of |S| (the ridge), with back-pointers.
+    fn ridge(&self, mstar: f64) -> Found {
+        let spec = &self.lay.spec;
+        let (ns, na, j0) = (spec.path_samples, spec.alpha_columns, spec.start_column);
+        let window = (spec.window_cells, spec.periodic);
+        let second = dp::dp(self.values, (ns, na), j0, window, 0.0, |v, best| {
+            let sum = v + best;
+            if v >= mstar { sum } else { f64::NEG_INFINITY }
+        });
+        let Ok((_, col)) = second.outcome else {
+            unreachable!("the first pass's optimal profile keeps |S| ≥ m*")
+        };
+        let profile = self.samples(&second.backtrack(ns - 1, col, j0));
+        let b = *profile
+            .iter()
+            .min_by(|a, b| a.abs_s.total_cmp(&b.abs_s))
+            .unwrap_or(&profile[0]);
+        Found {
+            feasible: b.abs_s > 0.0,
+            margin: b.abs_s,
+            profile,
+            bottleneck: b,
+        }
+    }
+
+    /// No corridor: no admissible profile reaches row `dead_row`. The best profile up to
+    /// the blockage (the bottleneck pass with back-pointers over the rows before it), and
+    /// the blocked row at its last α as the bottleneck.
+    fn up_to_blockage(&self, dead_row: usize) -> Found {
+        let spec = &self.lay.spec;
+        let (na, j0) = (spec.alpha_columns, spec.start_column);
+        let window = (spec.window_cells, spec.periodic);
+        let (profile, alpha_u) = if dead_row == 0 {
+            (Vec::new(), j0 as i64)
+        } else {
+            let r = dp::dp(
+                &self.values[..dead_row * na],
+                (dead_row, na),
+                j0,
+                window,
+                f64::INFINITY,
+                dp::fmin,
+            );
+            let col = match r.outcome {
+                Ok((_, col)) => col,
+                Err(_) => dp::argmax(r.row(r.last_live_row)).0,
+            };
+            let u = r.backtrack(r.last_live_row, col, j0);
+            let last = *u.last().unwrap_or(&(j0 as i64));
+            (self.samples(&u), last)
+        };
+        Found {
+            feasible: false,
+            margin: 0.0,
+            profile,
+            bottleneck: self.sample(dead_row, alpha_u),
+        }
+    }
 }
 
 /// `m*` on the check's grid for `coarse`'s options (value pass only; 0 if infeasible).
