@@ -325,77 +325,7 @@ pub fn ik<'py>(
     let mode = mode_arg(mode)?;
     let m = &manipulator.get().inner;
     if batch::is_batch(pose)? {
-        let b = batch::broadcast(&[(pose, "pose", 3)])?.remove(0);
-        let lead = &b.lead;
-        let theta = batch::new_array(py, lead, &[3]);
-        let phi = batch::new_array(py, lead, &[3]);
-        let alpha = batch::new_array(py, lead, &[]);
-        let q7 = batch::new_array(py, lead, &[7]);
-        let s = batch::new_array(py, lead, &[]);
-        let reachable = PyArrayDyn::<bool>::zeros(py, lead.clone(), false);
-        {
-            let (mut tw, mut pw, mut aw) = (theta.readwrite(), phi.readwrite(), alpha.readwrite());
-            let (mut qw, mut sw, mut rw) = (q7.readwrite(), s.readwrite(), reachable.readwrite());
-            let (t, p, a) = (tw.as_slice_mut()?, pw.as_slice_mut()?, aw.as_slice_mut()?);
-            let (qs, ss, rs) = (qw.as_slice_mut()?, sw.as_slice_mut()?, rw.as_slice_mut()?);
-            // Rows are independent: a large batch is split over the cores (each row is the
-            // one-pose computation, so the split does not change a bit).
-            let n = b.len();
-            let threads = if n >= PARALLEL_ROWS {
-                std::thread::available_parallelism().map_or(1, |c| c.get())
-            } else {
-                1
-            };
-            let per = n.div_ceil(threads).max(1);
-            let b = &b;
-            py.detach(|| {
-                std::thread::scope(|scope| {
-                    let chunks = qs
-                        .chunks_mut(7 * per)
-                        .zip(t.chunks_mut(3 * per))
-                        .zip(p.chunks_mut(3 * per))
-                        .zip(a.chunks_mut(per))
-                        .zip(ss.chunks_mut(per))
-                        .zip(rs.chunks_mut(per));
-                    for (c, (((((qs, t), p), a), ss), rs)) in chunks.enumerate() {
-                        scope.spawn(move || {
-                            for j in 0..a.len() {
-                                let [x_m, y_m, alpha_rad] = b.row::<3>(c * per + j);
-                                let pose = Pose {
-                                    x_m,
-                                    y_m,
-                                    alpha_rad,
-                                };
-                                let (q, si) =
-                                    match rrr3_geometry::inverse_kinematics(m, &pose, mode) {
-                                        Ok(q) => {
-                                            rs[j] = true;
-                                            (q.q(), closure::singularity_s(&Trig::new(&q)))
-                                        }
-                                        Err(_) => (
-                                            nalgebra::SVector::<f64, 7>::repeat(f64::NAN),
-                                            f64::NAN,
-                                        ),
-                                    };
-                                qs[7 * j..7 * j + 7].copy_from_slice(q.as_slice());
-                                t[3 * j..3 * j + 3].copy_from_slice(&q.as_slice()[..3]);
-                                p[3 * j..3 * j + 3].copy_from_slice(&q.as_slice()[3..6]);
-                                a[j] = q[6];
-                                ss[j] = si;
-                            }
-                        });
-                    }
-                })
-            });
-        }
-        let d = PyDict::new(py);
-        d.set_item("theta", theta)?;
-        d.set_item("phi", phi)?;
-        d.set_item("alpha", alpha)?;
-        d.set_item("q", q7)?;
-        d.set_item("s", s)?;
-        d.set_item("reachable", reachable)?;
-        return Ok(d.into_any());
+        return ik_batch(m, pose, mode);
     }
     let p = vector::<3>(pose, "pose")?;
     let pose = Pose {
@@ -405,6 +335,116 @@ pub fn ik<'py>(
     };
     let q = rrr3_geometry::inverse_kinematics(m, &pose, mode).map_err(errors::geometry)?;
     Ok(Bound::new(py, PyConfiguration { q })?.into_any())
+}
+
+/// The batched ``ik``: the dict of arrays over the poses' leading shape.
+fn ik_batch<'py>(
+    m: &Manipulator,
+    pose: &Bound<'py, PyAny>,
+    mode: WorkingMode,
+) -> PyResult<Bound<'py, PyAny>> {
+    let py = pose.py();
+    let b = batch::broadcast(&[(pose, "pose", 3)])?.remove(0);
+    let lead = &b.lead;
+    let theta = batch::new_array(py, lead, &[3]);
+    let phi = batch::new_array(py, lead, &[3]);
+    let alpha = batch::new_array(py, lead, &[]);
+    let q7 = batch::new_array(py, lead, &[7]);
+    let s = batch::new_array(py, lead, &[]);
+    let reachable = PyArrayDyn::<bool>::zeros(py, lead.clone(), false);
+    {
+        let (mut tw, mut pw, mut aw) = (theta.readwrite(), phi.readwrite(), alpha.readwrite());
+        let (mut qw, mut sw, mut rw) = (q7.readwrite(), s.readwrite(), reachable.readwrite());
+        let rows = IkRows {
+            q: qw.as_slice_mut()?,
+            theta: tw.as_slice_mut()?,
+            phi: pw.as_slice_mut()?,
+            alpha: aw.as_slice_mut()?,
+            s: sw.as_slice_mut()?,
+            reachable: rw.as_slice_mut()?,
+        };
+        py.detach(|| rows.fill(m, mode, &b));
+    }
+    let d = PyDict::new(py);
+    d.set_item("theta", theta)?;
+    d.set_item("phi", phi)?;
+    d.set_item("alpha", alpha)?;
+    d.set_item("q", q7)?;
+    d.set_item("s", s)?;
+    d.set_item("reachable", reachable)?;
+    Ok(d.into_any())
+}
+
+/// The output arrays of a batched ``ik`` (or a slice of their rows), as flat slices.
+struct IkRows<'a> {
+    q: &'a mut [f64],
+    theta: &'a mut [f64],
+    phi: &'a mut [f64],
+    alpha: &'a mut [f64],
+    s: &'a mut [f64],
+    reachable: &'a mut [bool],
+}
+
+impl<'a> IkRows<'a> {
+    /// Every row of `b`. Rows are independent: a large batch is split over the cores (each
+    /// row is the one-pose computation, so the split does not change a bit).
+    fn fill(self, m: &Manipulator, mode: WorkingMode, b: &batch::Batch) {
+        let n = b.len();
+        let threads = if n >= PARALLEL_ROWS {
+            std::thread::available_parallelism().map_or(1, |c| c.get())
+        } else {
+            1
+        };
+        let per = n.div_ceil(threads).max(1);
+        std::thread::scope(|scope| {
+            for (c, rows) in self.chunks(per).enumerate() {
+                scope.spawn(move || rows.fill_from(m, mode, b, c * per));
+            }
+        });
+    }
+
+    /// The rows split in slices of `per` rows.
+    fn chunks(self, per: usize) -> impl Iterator<Item = IkRows<'a>> {
+        self.q
+            .chunks_mut(7 * per)
+            .zip(self.theta.chunks_mut(3 * per))
+            .zip(self.phi.chunks_mut(3 * per))
+            .zip(self.alpha.chunks_mut(per))
+            .zip(self.s.chunks_mut(per))
+            .zip(self.reachable.chunks_mut(per))
+            .map(|(((((q, theta), phi), alpha), s), reachable)| IkRows {
+                q,
+                theta,
+                phi,
+                alpha,
+                s,
+                reachable,
+            })
+    }
+
+    /// These rows, the first being row `first` of `b`.
+    fn fill_from(self, m: &Manipulator, mode: WorkingMode, b: &batch::Batch, first: usize) {
+        for j in 0..self.alpha.len() {
+            let [x_m, y_m, alpha_rad] = b.row::<3>(first + j);
+            let pose = Pose {
+                x_m,
+                y_m,
+                alpha_rad,
+            };
+            let (q, si) = match rrr3_geometry::inverse_kinematics(m, &pose, mode) {
+                Ok(q) => {
+                    self.reachable[j] = true;
+                    (q.q(), closure::singularity_s(&Trig::new(&q)))
+                }
+                Err(_) => (nalgebra::SVector::<f64, 7>::repeat(f64::NAN), f64::NAN),
+            };
+            self.q[7 * j..7 * j + 7].copy_from_slice(q.as_slice());
+            self.theta[3 * j..3 * j + 3].copy_from_slice(&q.as_slice()[..3]);
+            self.phi[3 * j..3 * j + 3].copy_from_slice(&q.as_slice()[3..6]);
+            self.alpha[j] = q[6];
+            self.s[j] = si;
+        }
+    }
 }
 
 /// Forward kinematics: every real assembly mode for active angles ``theta``, sorted by α
