@@ -6,7 +6,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use pyo3::prelude::*;
 use pyo3::types::PyList;
 use rrr3_design::{
-    DesignError, Evaluation, Evaluator, Objective, Problem, SearchOptions, Task, Threads, Var,
+    DesignError, DesignRun, Evaluation, Evaluator, Objective, Problem, SearchOptions, Task,
+    Threads, Var,
 };
 
 use crate::convert::{from_json, to_json};
@@ -110,23 +111,48 @@ pub fn _design<'py>(
         seed,
         particles,
     };
+    let (run, signal) = search_watching_signals(py, &p, &options, batch.as_ref(), threads);
+    let run = run.map_err(errors::design)?;
+    if let Some(e) = signal
+        && !e.is_instance_of::<pyo3::exceptions::PyKeyboardInterrupt>(py)
+    {
+        // A signal handler that raised something else than KeyboardInterrupt: it stands.
+        return Err(e);
+    }
+    let mut json = run.to_json(&p);
+    if records && let Some(obj) = json.as_object_mut() {
+        obj.insert("records".into(), records_json(&p, &run).into());
+    }
+    from_json(py, &json)
+}
+
+/// The search on a worker thread, the GIL released, on `threads` threads or through `batch`;
+/// the calling thread watches for Ctrl-C (which Python only sees there) and stops the search
+/// when a signal handler raises. Returns the search's result and what the handler raised.
+fn search_watching_signals(
+    py: Python<'_>,
+    p: &Problem,
+    options: &SearchOptions,
+    batch: Option<&Py<PyAny>>,
+    threads: usize,
+) -> (Result<DesignRun, DesignError>, Option<PyErr>) {
     let stop = AtomicBool::new(false);
     let done = AtomicBool::new(false);
-    let (run, signal) = py.detach(|| {
+    py.detach(|| {
         std::thread::scope(|scope| {
             let search = scope.spawn(|| {
-                let r = match &batch {
+                let r = match batch {
                     Some(b) => rrr3_design::search(
-                        &p,
-                        &options,
+                        p,
+                        options,
                         &PyBatch {
                             batch: Python::attach(|py| b.clone_ref(py)),
                             stop: &stop,
                         },
                     ),
                     None => rrr3_design::search(
-                        &p,
-                        &options,
+                        p,
+                        options,
                         &Threads::new(threads).with_interrupt(&stop),
                     ),
                 };
@@ -151,30 +177,21 @@ pub fn _design<'py>(
             });
             (run, signal)
         })
-    });
-    let run = run.map_err(errors::design)?;
-    if let Some(e) = signal
-        && !e.is_instance_of::<pyo3::exceptions::PyKeyboardInterrupt>(py)
-    {
-        // A signal handler that raised something else than KeyboardInterrupt: it stands.
-        return Err(e);
-    }
-    let mut json = run.to_json(&p);
-    if records && let Some(obj) = json.as_object_mut() {
-        let rows: Vec<serde_json::Value> = run
-            .evaluations
-            .iter()
-            .map(|e| {
-                let mut r = rrr3_design::record_json(e, &p);
-                if let Some(o) = r.as_object_mut() {
-                    o.insert("index".into(), e.index.into());
-                }
-                r
-            })
-            .collect();
-        obj.insert("records".into(), rows.into());
-    }
-    from_json(py, &json)
+    })
+}
+
+/// Every evaluation's record (as `evaluations.csv` has it) with its index.
+fn records_json(p: &Problem, run: &DesignRun) -> Vec<serde_json::Value> {
+    run.evaluations
+        .iter()
+        .map(|e| {
+            let mut r = rrr3_design::record_json(e, p);
+            if let Some(o) = r.as_object_mut() {
+                o.insert("index".into(), e.index.into());
+            }
+            r
+        })
+        .collect()
 }
 
 /// Evaluates designs ``xs`` (numbered from ``first_index``) of the problem on ``threads``
