@@ -151,6 +151,7 @@ impl XAxis<'_> {
 }
 
 impl Line1d<'_> {
+    /// The x axis: the grid's one key.
     fn x_axis(&self) -> XAxis<'_> {
         let a = &self.f.axes[0];
         let xs = match &a.numbers {

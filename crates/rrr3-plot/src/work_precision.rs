@@ -153,6 +153,7 @@ type Metric = fn(&WorkPrecisionPoint) -> f64;
 type LogChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<LogCoord<f64>, LogCoord<f64>>>;
 
 impl Diagram<'_> {
+    /// Every point of every line.
     fn points(&self) -> impl Iterator<Item = &WorkPrecisionPoint> {
         self.f.series.iter().flat_map(|s| s.points.iter())
     }
