@@ -5,18 +5,21 @@
 //!
 //! The file is one struct per section: `config.rs` (manipulator, start, controller, corridor,
 //! integrator, run), `path.rs`, `robust.rs` (plant, sensors, actuators); `validate.rs` checks
-//! the values the types do not, `build.rs` makes the manipulator, controller and simulation.
+//! the values the types do not (the bound of every key, in one list, and the rules across
+//! keys), over `bound.rs`'s `Bound`; `build.rs` makes the manipulator, controller and
+//! simulation.
 
+mod bound;
 mod build;
 mod config;
 mod path;
 mod robust;
 mod validate;
 
+use bound::range_err;
 pub use config::*;
 pub use path::*;
 pub use robust::*;
-use validate::{finite, positive, range_err};
 
 use std::path::Path;
 

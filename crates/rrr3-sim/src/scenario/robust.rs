@@ -1,6 +1,7 @@
-//! `[plant]`, `[sensors]`, `[actuators]`: the robustness options, their checks, and the
-//! plant's mechanism.
+//! `[plant]`, `[sensors]`, `[actuators]`: the robustness options and the plant's mechanism
+//! (their checks are in `validate.rs`).
 
+use super::bound::Key;
 use super::*;
 
 /// One value for each of the three legs, or one for all of them: `x = 0.01` or
@@ -24,10 +25,10 @@ impl PerLeg {
     }
 
     /// The key of leg `i` (0-based) for an error message: `key[i]`, or `key` for one value.
-    fn key(self, key: &str, i: usize) -> String {
+    pub(super) fn key(self, name: &'static str, i: usize) -> Key {
         match self {
-            PerLeg::All(_) => key.to_string(),
-            PerLeg::Each(_) => format!("{key}[{i}]"),
+            PerLeg::All(_) => Key::new(name),
+            PerLeg::Each(_) => Key::new(name).at(i),
         }
     }
 }
@@ -129,117 +130,6 @@ impl Default for PlantConfig {
 }
 
 impl Scenario {
-    /// The range checks of `[plant]`'s errors, `[sensors]`, `[actuators]` and the start
-    /// offset.
-    pub(super) fn validate_robustness(&self) -> Result<(), SimError> {
-        let p = &self.plant;
-        for (key, v) in [
-            ("plant.active_mass_scale", p.active_mass_scale),
-            ("plant.active_inertia_scale", p.active_inertia_scale),
-            ("plant.passive_mass_scale", p.passive_mass_scale),
-            ("plant.passive_inertia_scale", p.passive_inertia_scale),
-        ] {
-            for (i, x) in v.values().into_iter().enumerate() {
-                positive(&v.key(key, i), x)?;
-            }
-        }
-        positive("plant.platform_inertia_scale", p.platform_inertia_scale)?;
-        let m = &self.manipulator;
-        for (key, v, lengths) in [
-            (
-                "plant.active_length_error_m",
-                p.active_length_error_m,
-                m.active_length_m,
-            ),
-            (
-                "plant.passive_length_error_m",
-                p.passive_length_error_m,
-                m.passive_length_m,
-            ),
-        ] {
-            for (i, x) in v.values().into_iter().enumerate() {
-                if !(x.is_finite() && x.abs() < 0.5 * lengths[i]) {
-                    return Err(range_err(
-                        &v.key(key, i),
-                        x,
-                        "a finite error, smaller in size than half the link's length, m",
-                    ));
-                }
-            }
-        }
-        let e = p.platform_side_error_m;
-        if !(e.is_finite() && e.abs() < 0.5 * m.platform_side_m) {
-            return Err(range_err(
-                "plant.platform_side_error_m",
-                e,
-                "a finite error, smaller in size than half the platform side, m",
-            ));
-        }
-        let sampled = self.run.control_rate_hz > 0.0;
-        let s = &self.sensors;
-        for (key, v) in [
-            ("sensors.noise_std_rad", s.noise_std_rad),
-            ("sensors.rate_noise_std_rad_s", s.rate_noise_std_rad_s),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(range_err(key, v, "a finite number >= 0"));
-            }
-            if v > 0.0 && !sampled {
-                return Err(range_err(
-                    key,
-                    v,
-                    "0 under continuous control: noise is drawn once per control sample, \
-                     so set run.control_rate_hz > 0",
-                ));
-            }
-        }
-        if s.seed > i64::MAX as u64 {
-            return Err(range_err(
-                "sensors.seed",
-                s.seed,
-                "an integer in 0 ..= 2^63 - 1",
-            ));
-        }
-        if s.counts_per_rev != 0 && s.counts_per_rev < 4 {
-            return Err(range_err(
-                "sensors.counts_per_rev",
-                s.counts_per_rev,
-                "0 (no quantisation) or an integer >= 4",
-            ));
-        }
-        let a = &self.actuators;
-        let lim = a.torque_limit_nm;
-        for (i, x) in lim.values().into_iter().enumerate() {
-            if !(x.is_finite() && x >= 0.0) {
-                return Err(range_err(
-                    &lim.key("actuators.torque_limit_nm", i),
-                    x,
-                    "a finite number >= 0, N·m (0: no limit)",
-                ));
-            }
-        }
-        if a.delay_samples > 10_000 {
-            return Err(range_err(
-                "actuators.delay_samples",
-                a.delay_samples,
-                "an integer in 0 ..= 10000",
-            ));
-        }
-        if a.delay_samples > 0 && !sampled {
-            return Err(range_err(
-                "actuators.delay_samples",
-                a.delay_samples,
-                "0 under continuous control: a delay counts control samples, so set \
-                 run.control_rate_hz > 0",
-            ));
-        }
-        for (i, v) in self.start.offset_m.iter().enumerate() {
-            finite(&format!("start.offset_m[{i}]"), *v)?;
-        }
-        finite("start.offset_alpha_rad", self.start.offset_alpha_rad)?;
-        Ok(())
-    }
-
     /// The sensors and actuators of the run ([`Simulation::robustness`]).
     pub fn robustness(&self) -> Robustness {
         let s = &self.sensors;

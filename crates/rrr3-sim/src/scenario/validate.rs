@@ -1,252 +1,498 @@
-//! The checks of a scenario's values that its types do not make (ranges, the base, the
-//! paths), each error naming the key.
+//! The checks of a scenario's values that its types do not make, in one place: the bound of
+//! every key (the constants below), the list of checks in the order they run
+//! ([`Scenario::checks`]), and the few rules across keys that no bound of one key can say.
+//! Every error names its key; the first check that fails is the error.
 
+use super::bound::{
+    Bound,
+    Edge::{Closed, Open, Unbounded},
+    Key, Number,
+};
 use super::*;
 
-pub(super) fn range_err(
-    key: &str,
-    value: impl std::fmt::Display,
-    allowed: &'static str,
-) -> SimError {
-    SimError::OutOfRange {
-        key: key.to_string(),
-        value: value.to_string(),
-        allowed,
-    }
+// The bounds. Each one's text is what `SimError::OutOfRange::allowed` says.
+
+const POSITIVE: Bound = Bound::real(Open(0.0), Unbounded, "a finite number > 0");
+const NON_NEGATIVE: Bound = Bound::real(Closed(0.0), Unbounded, "a finite number >= 0");
+const FINITE: Bound = Bound::real(Unbounded, Unbounded, "a finite number");
+const POINTS: Bound = Bound::int(2, u64::MAX, "at least 2 points");
+const ACCEL_FRACTION: Bound = Bound::real(Open(0.0), Closed(0.5), "0 < accel_fraction <= 0.5");
+const NULL_DAMPING_PER_S: Bound = Bound::real(Closed(0.0), Unbounded, "a finite number >= 0 (1/s)");
+const SCAN_POINTS: Bound = Bound::int(8, 100_000, "an integer in 8 ..= 100000");
+const PATH_SAMPLES: Bound = Bound::int(2, 4000, "an integer in 2 ..= 4000");
+const ALPHA_SAMPLES: Bound = Bound::int(64, 8000, "an integer in 64 ..= 8000");
+// The lower bounds of the step and the output interval keep a run finite: a step or an
+// output interval of 1e-300 s would never reach the end.
+const DT_S: Bound = Bound::real(Closed(MIN_STEP_S), Closed(0.01), "1e-7 <= dt_s <= 0.01 s");
+const STEP_S: Bound = Bound::real(Closed(MIN_STEP_S), Unbounded, "a finite number >= 1e-7 s");
+const RTOL: Bound = Bound::real(Open(0.0), Open(1.0), "0 < rtol < 1");
+const RUN_DURATION_S: Bound = Bound::real(Open(0.0), Closed(3600.0), "0 < duration_s <= 3600 s");
+const CONTROL_RATE_HZ: Bound = Bound::real(
+    Closed(0.0),
+    Closed(1.0 / MIN_STEP_S),
+    "0 (continuous) or a rate > 0 Hz, at most 1e7 Hz",
+);
+const S_STOP: Bound = Bound::real(Open(0.0), Open(1.0), "0 < s_stop < 1");
+const SEED: Bound = Bound::int(0, i64::MAX as u64, "an integer in 0 ..= 2^63 - 1");
+const COUNTS_PER_REV: Bound =
+    Bound::zero_or_int(4, u64::MAX, "0 (no quantisation) or an integer >= 4");
+const TORQUE_LIMIT_NM: Bound = Bound::real(
+    Closed(0.0),
+    Unbounded,
+    "a finite number >= 0, N·m (0: no limit)",
+);
+const DELAY_SAMPLES: Bound = Bound::int(0, 10_000, "an integer in 0 ..= 10000");
+/// Noise under continuous control (after the noise's own bound).
+const NOISE_UNSAMPLED: Bound = Bound::real(
+    Closed(0.0),
+    Closed(0.0),
+    "0 under continuous control: noise is drawn once per control sample, so set \
+     run.control_rate_hz > 0",
+);
+/// A delay under continuous control (after the delay's own bound).
+const DELAY_UNSAMPLED: Bound = Bound::int(
+    0,
+    0,
+    "0 under continuous control: a delay counts control samples, so set \
+     run.control_rate_hz > 0",
+);
+
+/// The plant's error of a link of length `length_m`: smaller in size than half of it.
+fn length_error(length_m: f64) -> Bound {
+    let h = 0.5 * length_m;
+    Bound::real(
+        Open(-h),
+        Open(h),
+        "a finite error, smaller in size than half the link's length, m",
+    )
 }
 
-pub(super) fn positive(key: &str, v: f64) -> Result<(), SimError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(range_err(key, v, "a finite number > 0"))
-    }
+/// The plant's error of the platform side `side_m`: smaller in size than half of it.
+fn side_error(side_m: f64) -> Bound {
+    let h = 0.5 * side_m;
+    Bound::real(
+        Open(-h),
+        Open(h),
+        "a finite error, smaller in size than half the platform side, m",
+    )
 }
 
-pub(super) fn finite(key: &str, v: f64) -> Result<(), SimError> {
-    if v.is_finite() {
+/// One check of a scenario.
+#[derive(Debug, Clone, Copy)]
+pub(super) enum Check {
+    /// The number at `key` must lie in `bound`.
+    Range {
+        /// The key, with its index into an array.
+        key: Key,
+        /// The scenario's number there.
+        value: Number,
+        /// What the key admits.
+        bound: Bound,
+    },
+    /// A rule across keys (the base given once, a control period of whole steps, …).
+    Rule(fn(&Scenario) -> Result<(), SimError>),
+}
+
+/// The checks of a scenario, in the order they run.
+#[derive(Debug, Default)]
+pub(super) struct Checks(pub(super) Vec<Check>);
+
+impl Checks {
+    fn range(&mut self, key: Key, value: impl Into<Number>, bound: Bound) {
+        self.0.push(Check::Range {
+            key,
+            value: value.into(),
+            bound,
+        });
+    }
+
+    fn one(&mut self, name: &'static str, value: impl Into<Number>, bound: Bound) {
+        self.range(Key::new(name), value, bound);
+    }
+
+    /// `name[i]` of an array, for every `i`.
+    fn each(&mut self, name: &'static str, values: &[f64], bound: Bound) {
+        for (i, &v) in values.iter().enumerate() {
+            self.range(Key::new(name).at(i), v, bound);
+        }
+    }
+
+    /// A per-leg key, leg `i` against `bound(i)`: named `name` when one value is given for
+    /// all legs, `name[i]` when each leg has its own.
+    fn per_leg(&mut self, name: &'static str, v: PerLeg, bound: impl Fn(usize) -> Bound) {
+        for (i, x) in v.values().into_iter().enumerate() {
+            self.range(v.key(name, i), x, bound(i));
+        }
+    }
+
+    fn rule(&mut self, rule: fn(&Scenario) -> Result<(), SimError>) {
+        self.0.push(Check::Rule(rule));
+    }
+
+    /// The first check that fails, as its error.
+    fn run(&self, sc: &Scenario) -> Result<(), SimError> {
+        for check in &self.0 {
+            match check {
+                Check::Range { key, value, bound } => bound.check(*key, *value)?,
+                Check::Rule(rule) => rule(sc)?,
+            }
+        }
         Ok(())
-    } else {
-        Err(range_err(key, v, "a finite number"))
     }
 }
 
 impl Scenario {
-    /// Range checks, each naming the key.
+    /// Range checks, each naming the key, and the rules across keys (the base given one
+    /// way, a control period of whole RK4 steps, noise and delays only with sampled
+    /// control, …). The first that fails is the error.
     ///
     /// # Errors
     /// [`SimError::OutOfRange`].
     pub fn validate(&self) -> Result<(), SimError> {
-        let m = &self.manipulator;
-        self.validate_base()?;
-        for i in 0..3 {
-            positive(
-                &format!("manipulator.active_length_m[{i}]"),
-                m.active_length_m[i],
-            )?;
-            positive(
-                &format!("manipulator.passive_length_m[{i}]"),
-                m.passive_length_m[i],
-            )?;
-            positive(
-                &format!("manipulator.active_mass_kg[{i}]"),
-                m.active_mass_kg[i],
-            )?;
-            positive(
-                &format!("manipulator.active_inertia_kg_m2[{i}]"),
-                m.active_inertia_kg_m2[i],
-            )?;
-            positive(
-                &format!("manipulator.passive_mass_kg[{i}]"),
-                m.passive_mass_kg[i],
-            )?;
-            positive(
-                &format!("manipulator.passive_inertia_kg_m2[{i}]"),
-                m.passive_inertia_kg_m2[i],
-            )?;
-        }
-        positive("manipulator.platform_side_m", m.platform_side_m)?;
-        positive("manipulator.platform_mass_kg", m.platform_mass_kg)?;
-        positive(
-            "manipulator.platform_inertia_kg_m2",
-            m.platform_inertia_kg_m2,
-        )?;
-        finite("start.alpha_rad", self.start.alpha_rad)?;
-        if let Some(p) = self.start.position_m {
-            finite("start.position_m[0]", p[0])?;
-            finite("start.position_m[1]", p[1])?;
-        }
-        for (i, v) in self.start.theta_dot_rad_s.iter().enumerate() {
-            finite(&format!("start.theta_dot_rad_s[{i}]"), *v)?;
-        }
-        self.validate_path()?;
-        let c = &self.controller;
-        positive("controller.kp", c.kp)?;
-        if let Some(kv) = c.kv {
-            positive("controller.kv", kv)?;
-        }
-        if !(c.k_nm.is_finite() && c.k_nm >= 0.0) {
-            return Err(range_err("controller.k_nm", c.k_nm, "a finite number >= 0"));
-        }
-        if let Some(a) = c.alpha_ref_rad {
-            finite("controller.alpha_ref_rad", a)?;
-        }
-        if let Some(d) = c.null_damping_per_s
-            && !(d.is_finite() && d >= 0.0)
-        {
-            return Err(range_err(
-                "controller.null_damping_per_s",
-                d,
-                "a finite number >= 0 (1/s)",
-            ));
-        }
-        positive("controller.alpha_rate_max_rad_s", c.alpha_rate_max_rad_s)?;
-        if !(8..=100_000).contains(&c.scan_points) {
-            return Err(range_err(
-                "controller.scan_points",
-                c.scan_points,
-                "an integer in 8 ..= 100000",
-            ));
-        }
-        let k = &self.corridor;
-        positive("corridor.max_turn_rad_per_m", k.max_turn_rad_per_m)?;
-        if let Some([lo, hi]) = k.alpha_range_rad
-            && !(lo.is_finite() && hi.is_finite() && lo < hi)
-        {
-            return Err(range_err(
-                "corridor.alpha_range_rad",
-                format!("[{lo}, {hi}]"),
-                "[lo, hi] with finite lo < hi, radians",
-            ));
-        }
-        if !(2..=4000).contains(&k.path_samples) {
-            return Err(range_err(
-                "corridor.path_samples",
-                k.path_samples,
-                "an integer in 2 ..= 4000",
-            ));
-        }
-        if !(64..=8000).contains(&k.alpha_samples) {
-            return Err(range_err(
-                "corridor.alpha_samples",
-                k.alpha_samples,
-                "an integer in 64 ..= 8000",
-            ));
-        }
-        let g = &self.integrator;
-        // The lower bounds keep a run finite: a step or an output interval of 1e-300 s would
-        // never reach the end.
-        if !(g.dt_s >= MIN_STEP_S && g.dt_s <= 0.01) {
-            return Err(range_err(
-                "integrator.dt_s",
-                g.dt_s,
-                "1e-7 <= dt_s <= 0.01 s",
-            ));
-        }
-        if !(g.rtol > 0.0 && g.rtol < 1.0) {
-            return Err(range_err("integrator.rtol", g.rtol, "0 < rtol < 1"));
-        }
-        if !(g.atol > 0.0 && g.atol.is_finite()) {
-            return Err(range_err("integrator.atol", g.atol, "a finite number > 0"));
-        }
-        if !(g.max_step_s >= MIN_STEP_S && g.max_step_s.is_finite()) {
-            return Err(range_err(
-                "integrator.max_step_s",
-                g.max_step_s,
-                "a finite number >= 1e-7 s",
-            ));
-        }
-        if !(g.output_interval_s >= MIN_STEP_S && g.output_interval_s.is_finite()) {
-            return Err(range_err(
-                "integrator.output_interval_s",
-                g.output_interval_s,
-                "a finite number >= 1e-7 s",
-            ));
-        }
-        let r = &self.run;
-        if !(r.duration_s.is_finite() && r.duration_s > 0.0 && r.duration_s <= 3600.0) {
-            return Err(range_err(
-                "run.duration_s",
-                r.duration_s,
-                "0 < duration_s <= 3600 s",
-            ));
-        }
-        if !(r.control_rate_hz >= 0.0 && r.control_rate_hz <= 1.0 / MIN_STEP_S) {
-            return Err(range_err(
-                "run.control_rate_hz",
-                r.control_rate_hz,
-                "0 (continuous) or a rate > 0 Hz, at most 1e7 Hz",
-            ));
-        }
-        if r.control_rate_hz > 0.0 && self.integrator.kind == IntegratorKind::Rk4 {
-            let steps = 1.0 / (r.control_rate_hz * g.dt_s);
-            if (steps - steps.round()).abs() > 1e-6 || steps.round() < 1.0 {
-                return Err(range_err(
-                    "run.control_rate_hz",
-                    r.control_rate_hz,
-                    "a rate whose period is a whole number of integrator.dt_s steps",
-                ));
-            }
-        }
-        if !(r.s_stop.is_finite() && r.s_stop > 0.0 && r.s_stop < 1.0) {
-            return Err(range_err("run.s_stop", r.s_stop, "0 < s_stop < 1"));
-        }
-        positive("plant.platform_mass_scale", self.plant.platform_mass_scale)?;
-        positive("plant.link_mass_scale", self.plant.link_mass_scale)?;
-        self.validate_robustness()
+        self.checks().run(self)
     }
 
+    /// The checks of the base alone ([`Scenario::base_pivots`] runs them).
     pub(super) fn validate_base(&self) -> Result<(), SimError> {
+        let mut c = Checks::default();
+        self.base_checks(&mut c);
+        c.run(self)
+    }
+
+    /// Every check of the scenario, in the order [`Scenario::validate`] runs them.
+    pub(super) fn checks(&self) -> Checks {
+        let mut c = Checks::default();
+        self.base_checks(&mut c);
+        self.manipulator_checks(&mut c);
+        self.start_checks(&mut c);
+        self.path_checks(&mut c);
+        self.controller_checks(&mut c);
+        self.corridor_checks(&mut c);
+        self.integrator_checks(&mut c);
+        self.run_checks(&mut c);
+        self.plant_checks(&mut c);
+        self.sensor_and_actuator_checks(&mut c);
+        c.each("start.offset_m", &self.start.offset_m, FINITE);
+        c.one(
+            "start.offset_alpha_rad",
+            self.start.offset_alpha_rad,
+            FINITE,
+        );
+        c
+    }
+
+    fn base_checks(&self, c: &mut Checks) {
         let m = &self.manipulator;
-        match (m.base_m, m.base_side_m) {
-            (Some(_), Some(b)) => {
-                return Err(range_err(
-                    "manipulator.base_side_m",
-                    b,
-                    "not together with manipulator.base_m: give one of manipulator.base_m \
-                     (the three pivots) and manipulator.base_side_m (an equilateral base)",
-                ));
-            }
-            (None, None) => {
-                return Err(range_err(
-                    "manipulator.base_m",
-                    "nothing",
-                    "the three pivots, or manipulator.base_side_m for an equilateral base",
-                ));
-            }
-            (Some(base), None) => {
-                for (i, p) in base.iter().enumerate() {
-                    for (c, v) in p.iter().enumerate() {
-                        finite(&format!("manipulator.base_m[{i}][{c}]"), *v)?;
-                    }
-                }
-                if let Some(c) = m.base_centre_m {
-                    return Err(range_err(
-                        "manipulator.base_centre_m",
-                        format!("[{}, {}]", c[0], c[1]),
-                        "only with manipulator.base_side_m (base_m places the pivots itself)",
-                    ));
-                }
-            }
-            (None, Some(b)) => {
-                positive("manipulator.base_side_m", b)?;
-                match m.base_centre_m {
-                    Some(c) => {
-                        finite("manipulator.base_centre_m[0]", c[0])?;
-                        finite("manipulator.base_centre_m[1]", c[1])?;
-                    }
-                    None if self.path.shape.kind() == PathKind::Csv => {
-                        return Err(range_err(
-                            "manipulator.base_centre_m",
-                            "nothing",
-                            "required with manipulator.base_side_m on a csv path (the default, \
-                             the path's centroid, is taken only from a path given by its keys)",
-                        ));
-                    }
-                    None => {}
+        c.rule(base_given_once);
+        if let Some(base) = m.base_m {
+            for (i, p) in base.iter().enumerate() {
+                for (j, &v) in p.iter().enumerate() {
+                    c.range(Key::new("manipulator.base_m").at(i).at(j), v, FINITE);
                 }
             }
         }
-        Ok(())
+        c.rule(centre_only_with_side);
+        if let Some(b) = m.base_side_m {
+            c.one("manipulator.base_side_m", b, POSITIVE);
+        }
+        if let Some(centre) = m.base_centre_m {
+            c.each("manipulator.base_centre_m", &centre, FINITE);
+        }
+        c.rule(centre_given_on_csv);
     }
+
+    fn manipulator_checks(&self, c: &mut Checks) {
+        let m = &self.manipulator;
+        for i in 0..3 {
+            for (name, v) in [
+                ("manipulator.active_length_m", m.active_length_m),
+                ("manipulator.passive_length_m", m.passive_length_m),
+                ("manipulator.active_mass_kg", m.active_mass_kg),
+                ("manipulator.active_inertia_kg_m2", m.active_inertia_kg_m2),
+                ("manipulator.passive_mass_kg", m.passive_mass_kg),
+                ("manipulator.passive_inertia_kg_m2", m.passive_inertia_kg_m2),
+            ] {
+                c.range(Key::new(name).at(i), v[i], POSITIVE);
+            }
+        }
+        c.one("manipulator.platform_side_m", m.platform_side_m, POSITIVE);
+        c.one("manipulator.platform_mass_kg", m.platform_mass_kg, POSITIVE);
+        c.one(
+            "manipulator.platform_inertia_kg_m2",
+            m.platform_inertia_kg_m2,
+            POSITIVE,
+        );
+    }
+
+    fn start_checks(&self, c: &mut Checks) {
+        let s = &self.start;
+        c.one("start.alpha_rad", s.alpha_rad, FINITE);
+        if let Some(p) = s.position_m {
+            c.each("start.position_m", &p, FINITE);
+        }
+        c.each("start.theta_dot_rad_s", &s.theta_dot_rad_s, FINITE);
+    }
+
+    fn path_checks(&self, c: &mut Checks) {
+        let p = &self.path;
+        match &p.shape {
+            PathShape::Circle {
+                centre_m,
+                radius_m,
+                start_angle_rad,
+                turns,
+                ..
+            } => {
+                c.each("path.centre_m", centre_m, FINITE);
+                c.one("path.radius_m", *radius_m, POSITIVE);
+                c.one("path.start_angle_rad", *start_angle_rad, FINITE);
+                c.one("path.turns", *turns, POSITIVE);
+            }
+            PathShape::Arc {
+                centre_m,
+                radius_m,
+                start_angle_rad,
+                sweep_rad,
+            } => {
+                c.each("path.centre_m", centre_m, FINITE);
+                c.one("path.radius_m", *radius_m, POSITIVE);
+                c.one("path.start_angle_rad", *start_angle_rad, FINITE);
+                c.one("path.sweep_rad", *sweep_rad, FINITE);
+            }
+            PathShape::Line { from_m, to_m } => {
+                for i in 0..2 {
+                    c.range(Key::new("path.from_m").at(i), from_m[i], FINITE);
+                    c.range(Key::new("path.to_m").at(i), to_m[i], FINITE);
+                }
+            }
+            PathShape::Polyline { points_m } | PathShape::Spline { points_m } => {
+                c.one("path.points_m", points_m.len(), POINTS);
+            }
+            PathShape::Csv { .. } => {}
+        }
+        if let Some(f) = p.accel_fraction {
+            c.one("path.accel_fraction", f, ACCEL_FRACTION);
+        }
+        c.rule(accel_fraction_only_trapezoidal);
+        // A duration, when given, wins over the speed (which is then not used).
+        if let Some(d) = p.duration_s {
+            c.one("path.duration_s", d, POSITIVE);
+        } else if let Some(v) = p.mean_speed_m_s {
+            c.one("path.mean_speed_m_s", v, POSITIVE);
+        }
+        c.rule(duration_or_speed);
+    }
+
+    fn controller_checks(&self, c: &mut Checks) {
+        let k = &self.controller;
+        c.one("controller.kp", k.kp, POSITIVE);
+        if let Some(kv) = k.kv {
+            c.one("controller.kv", kv, POSITIVE);
+        }
+        c.one("controller.k_nm", k.k_nm, NON_NEGATIVE);
+        if let Some(a) = k.alpha_ref_rad {
+            c.one("controller.alpha_ref_rad", a, FINITE);
+        }
+        if let Some(d) = k.null_damping_per_s {
+            c.one("controller.null_damping_per_s", d, NULL_DAMPING_PER_S);
+        }
+        c.one(
+            "controller.alpha_rate_max_rad_s",
+            k.alpha_rate_max_rad_s,
+            POSITIVE,
+        );
+        c.one("controller.scan_points", k.scan_points, SCAN_POINTS);
+    }
+
+    fn corridor_checks(&self, c: &mut Checks) {
+        let k = &self.corridor;
+        c.one(
+            "corridor.max_turn_rad_per_m",
+            k.max_turn_rad_per_m,
+            POSITIVE,
+        );
+        c.rule(alpha_range_ordered);
+        c.one("corridor.path_samples", k.path_samples, PATH_SAMPLES);
+        c.one("corridor.alpha_samples", k.alpha_samples, ALPHA_SAMPLES);
+    }
+
+    fn integrator_checks(&self, c: &mut Checks) {
+        let g = &self.integrator;
+        c.one("integrator.dt_s", g.dt_s, DT_S);
+        c.one("integrator.rtol", g.rtol, RTOL);
+        c.one("integrator.atol", g.atol, POSITIVE);
+        c.one("integrator.max_step_s", g.max_step_s, STEP_S);
+        c.one("integrator.output_interval_s", g.output_interval_s, STEP_S);
+    }
+
+    fn run_checks(&self, c: &mut Checks) {
+        let r = &self.run;
+        c.one("run.duration_s", r.duration_s, RUN_DURATION_S);
+        c.one("run.control_rate_hz", r.control_rate_hz, CONTROL_RATE_HZ);
+        c.rule(control_period_whole_steps);
+        c.one("run.s_stop", r.s_stop, S_STOP);
+    }
+
+    fn plant_checks(&self, c: &mut Checks) {
+        let (p, m) = (&self.plant, &self.manipulator);
+        c.one("plant.platform_mass_scale", p.platform_mass_scale, POSITIVE);
+        c.one("plant.link_mass_scale", p.link_mass_scale, POSITIVE);
+        for (name, v) in [
+            ("plant.active_mass_scale", p.active_mass_scale),
+            ("plant.active_inertia_scale", p.active_inertia_scale),
+            ("plant.passive_mass_scale", p.passive_mass_scale),
+            ("plant.passive_inertia_scale", p.passive_inertia_scale),
+        ] {
+            c.per_leg(name, v, |_| POSITIVE);
+        }
+        c.one(
+            "plant.platform_inertia_scale",
+            p.platform_inertia_scale,
+            POSITIVE,
+        );
+        c.per_leg(
+            "plant.active_length_error_m",
+            p.active_length_error_m,
+            |i| length_error(m.active_length_m[i]),
+        );
+        c.per_leg(
+            "plant.passive_length_error_m",
+            p.passive_length_error_m,
+            |i| length_error(m.passive_length_m[i]),
+        );
+        c.one(
+            "plant.platform_side_error_m",
+            p.platform_side_error_m,
+            side_error(m.platform_side_m),
+        );
+    }
+
+    fn sensor_and_actuator_checks(&self, c: &mut Checks) {
+        let sampled = self.run.control_rate_hz > 0.0;
+        let s = &self.sensors;
+        for (name, v) in [
+            ("sensors.noise_std_rad", s.noise_std_rad),
+            ("sensors.rate_noise_std_rad_s", s.rate_noise_std_rad_s),
+        ] {
+            c.one(name, v, NON_NEGATIVE);
+            if !sampled {
+                c.one(name, v, NOISE_UNSAMPLED);
+            }
+        }
+        c.one("sensors.seed", s.seed, SEED);
+        c.one("sensors.counts_per_rev", s.counts_per_rev, COUNTS_PER_REV);
+        let a = &self.actuators;
+        c.per_leg("actuators.torque_limit_nm", a.torque_limit_nm, |_| {
+            TORQUE_LIMIT_NM
+        });
+        c.one("actuators.delay_samples", a.delay_samples, DELAY_SAMPLES);
+        if !sampled {
+            c.one("actuators.delay_samples", a.delay_samples, DELAY_UNSAMPLED);
+        }
+    }
+}
+
+// The rules across keys. Each states its rule whole (not relying on where it stands in the
+// list), so that it is right on its own; where it stands decides only which error comes first.
+
+/// One form of the base: `manipulator.base_m` or `manipulator.base_side_m`.
+fn base_given_once(sc: &Scenario) -> Result<(), SimError> {
+    let m = &sc.manipulator;
+    match (m.base_m, m.base_side_m) {
+        (Some(_), Some(b)) => Err(range_err(
+            "manipulator.base_side_m",
+            b,
+            "not together with manipulator.base_m: give one of manipulator.base_m \
+             (the three pivots) and manipulator.base_side_m (an equilateral base)",
+        )),
+        (None, None) => Err(range_err(
+            "manipulator.base_m",
+            "nothing",
+            "the three pivots, or manipulator.base_side_m for an equilateral base",
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// `manipulator.base_centre_m` places an equilateral base only.
+fn centre_only_with_side(sc: &Scenario) -> Result<(), SimError> {
+    let m = &sc.manipulator;
+    match m.base_centre_m {
+        Some(c) if m.base_side_m.is_none() => Err(range_err(
+            "manipulator.base_centre_m",
+            format!("[{}, {}]", c[0], c[1]),
+            "only with manipulator.base_side_m (base_m places the pivots itself)",
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// An equilateral base on a `csv` path needs its centre (the default is the centroid of a
+/// path given by its keys).
+fn centre_given_on_csv(sc: &Scenario) -> Result<(), SimError> {
+    let m = &sc.manipulator;
+    if m.base_side_m.is_some() && m.base_centre_m.is_none() && sc.path.shape.kind() == PathKind::Csv
+    {
+        return Err(range_err(
+            "manipulator.base_centre_m",
+            "nothing",
+            "required with manipulator.base_side_m on a csv path (the default, \
+             the path's centroid, is taken only from a path given by its keys)",
+        ));
+    }
+    Ok(())
+}
+
+/// `path.accel_fraction` belongs to the trapezoidal time scaling.
+fn accel_fraction_only_trapezoidal(sc: &Scenario) -> Result<(), SimError> {
+    let p = &sc.path;
+    if p.accel_fraction.is_some() && p.time_scaling != ScalingKind::Trapezoidal {
+        return Err(range_err(
+            "path.accel_fraction",
+            "(set)",
+            "used only with time_scaling = \"trapezoidal\"",
+        ));
+    }
+    Ok(())
+}
+
+/// The path's timing: a duration or a mean speed.
+fn duration_or_speed(sc: &Scenario) -> Result<(), SimError> {
+    let p = &sc.path;
+    if p.duration_s.is_none() && p.mean_speed_m_s.is_none() {
+        return Err(range_err(
+            "path.duration_s",
+            "(missing)",
+            "give duration_s or mean_speed_m_s",
+        ));
+    }
+    Ok(())
+}
+
+/// `corridor.alpha_range_rad`, when given, is a finite interval `lo < hi`.
+fn alpha_range_ordered(sc: &Scenario) -> Result<(), SimError> {
+    match sc.corridor.alpha_range_rad {
+        Some([lo, hi]) if !(lo.is_finite() && hi.is_finite() && lo < hi) => Err(range_err(
+            "corridor.alpha_range_rad",
+            format!("[{lo}, {hi}]"),
+            "[lo, hi] with finite lo < hi, radians",
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// A sampled controller on RK4 holds its output for a whole number of steps.
+fn control_period_whole_steps(sc: &Scenario) -> Result<(), SimError> {
+    let (rate, dt) = (sc.run.control_rate_hz, sc.integrator.dt_s);
+    if rate > 0.0 && sc.integrator.kind == IntegratorKind::Rk4 {
+        let steps = 1.0 / (rate * dt);
+        if (steps - steps.round()).abs() > 1e-6 || steps.round() < 1.0 {
+            return Err(range_err(
+                "run.control_rate_hz",
+                rate,
+                "a rate whose period is a whole number of integrator.dt_s steps",
+            ));
+        }
+    }
+    Ok(())
 }
