@@ -496,3 +496,224 @@ fn control_period_whole_steps(sc: &Scenario) -> Result<(), SimError> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Scenarios that between them take every branch of the list: both forms of the base,
+    /// every kind of path, every optional key set, per-leg values one and three, continuous
+    /// and sampled control.
+    fn scenarios() -> Vec<Scenario> {
+        let sampled = "[manipulator]\nbase_side_m = 0.6\nbase_centre_m = [0.3, 0.2]\n\
+            [start]\nposition_m = [0.23, 0.2]\n\
+            [path]\nkind = \"arc\"\ncentre_m = [0.3, 0.2]\nradius_m = 0.07\n\
+            start_angle_rad = 3.0\nsweep_rad = -2.0\ntime_scaling = \"trapezoidal\"\n\
+            accel_fraction = 0.3\nduration_s = 2.0\n\
+            [controller]\nkv = 50.0\nalpha_ref_rad = 0.1\nnull_damping_per_s = 1.5\n\
+            [corridor]\nalpha_range_rad = [-2.0, 2.0]\n\
+            [run]\ncontrol_rate_hz = 1000.0\n\
+            [plant]\nactive_mass_scale = [1.1, 1.2, 1.3]\nactive_inertia_scale = [1.4, 1.5, 1.6]\n\
+            passive_mass_scale = [0.9, 0.8, 0.7]\npassive_inertia_scale = [0.6, 0.5, 0.4]\n\
+            active_length_error_m = [0.001, -0.002, 0.003]\n\
+            passive_length_error_m = [-0.001, 0.002, -0.003]\n\
+            [sensors]\nnoise_std_rad = 1e-4\nrate_noise_std_rad_s = 1e-3\ncounts_per_rev = 4096\n\
+            [actuators]\ntorque_limit_nm = [5.0, 6.0, 7.0]\ndelay_samples = 2\n";
+        let paths = [
+            "kind = \"line\"\nfrom_m = [0.2, 0.1]\nto_m = [0.4, 0.3]\n",
+            "kind = \"polyline\"\npoints_m = [[0.2, 0.1], [0.3, 0.2], [0.4, 0.2]]\nduration_s = 3.0\n",
+            "kind = \"spline\"\npoints_m = [[0.2, 0.1], [0.3, 0.2], [0.4, 0.2]]\n",
+        ];
+        let mut out = vec![Scenario::paper(), Scenario::from_toml(sampled).unwrap()];
+        for p in paths {
+            out.push(Scenario::from_toml(&format!("[path]\n{p}")).unwrap());
+        }
+        let mut csv = out[1].clone();
+        csv.path.shape = PathShape::Csv {
+            file: "points.csv".into(),
+        };
+        out.push(csv);
+        out
+    }
+
+    fn ranges(sc: &Scenario) -> Vec<(Key, Number, Bound)> {
+        sc.checks()
+            .0
+            .into_iter()
+            .filter_map(|c| match c {
+                Check::Range { key, value, bound } => Some((key, value, bound)),
+                Check::Rule(_) => None,
+            })
+            .collect()
+    }
+
+    /// The TOML value at `key`, its indices followed into the arrays.
+    fn at(sc: &Scenario, key: Key) -> Option<toml::Value> {
+        let mut v = sc.get(key.name).unwrap()?;
+        for i in key.at.into_iter().flatten() {
+            v = v.as_array()?.get(i)?.clone();
+        }
+        Some(v)
+    }
+
+    /// The scenario with the number at `key` replaced by `n` through `Scenario::with_set`, as
+    /// a file would say it; `None` where TOML cannot hold `n` (an integer beyond i64).
+    fn set(sc: &Scenario, key: Key, n: Number) -> Option<Result<Scenario, SimError>> {
+        let new = match (n, at(sc, key)?) {
+            (Number::Real(x), _) => toml::Value::Float(x),
+            // A count of points: that many copies of the first point.
+            (Number::Int(k), toml::Value::Array(points)) => {
+                toml::Value::Array(vec![points[0].clone(); usize::try_from(k).ok()?])
+            }
+            (Number::Int(k), _) => toml::Value::Integer(i64::try_from(k).ok()?),
+        };
+        let mut whole = new;
+        let indices: Vec<usize> = key.at.into_iter().flatten().collect();
+        for depth in (0..indices.len()).rev() {
+            let outer = Key {
+                at: [0, 1].map(|d| if d < depth { key.at[d] } else { None }),
+                ..key
+            };
+            let mut arr = at(sc, outer)?.as_array()?.clone();
+            arr[indices[depth]] = whole;
+            whole = toml::Value::Array(arr);
+        }
+        Some(sc.with_set(key.name, whole))
+    }
+
+    #[test]
+    fn every_checked_key_is_the_files_key_and_holds_the_checked_number() {
+        for sc in scenarios() {
+            assert!(sc.validate().is_ok(), "{sc:?}");
+            for (key, value, _) in ranges(&sc) {
+                let v = at(&sc, key).unwrap_or_else(|| panic!("{key} is not a key of the file"));
+                let read = match v {
+                    toml::Value::Float(x) => Number::Real(x),
+                    toml::Value::Integer(k) => Number::Int(k as u64),
+                    toml::Value::Array(a) => Number::Int(a.len() as u64),
+                    other => panic!("{key}: {other}"),
+                };
+                assert_eq!(read, value, "{key}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_value_just_outside_each_bound_is_refused_naming_its_key() {
+        let mut tried = 0;
+        for sc in scenarios() {
+            let list = ranges(&sc);
+            for &(key, _, bound) in &list {
+                for n in bound.refused_examples() {
+                    let Some(result) = set(&sc, key, n) else {
+                        continue;
+                    };
+                    // The first bound of this key that refuses the value speaks (a key may
+                    // have two: noise >= 0, then 0 under continuous control).
+                    let first = list
+                        .iter()
+                        .find(|(k, _, b)| *k == key && !b.admits(n))
+                        .map(|(_, _, b)| b.allowed);
+                    match result {
+                        Err(SimError::OutOfRange {
+                            key: named,
+                            allowed,
+                            ..
+                        }) => {
+                            assert_eq!(named, key.to_string(), "{key} = {n}");
+                            assert_eq!(Some(allowed), first, "{key} = {n}");
+                        }
+                        Ok(_) => panic!("{key} = {n} is accepted"),
+                        Err(e) => panic!("{key} = {n}: {e}"),
+                    }
+                    tried += 1;
+                }
+            }
+        }
+        assert!(tried > 300, "{tried}");
+    }
+
+    #[test]
+    fn each_rule_names_its_key() {
+        type Edit = fn(&mut Scenario);
+        let cases: [(Edit, &str, &str); 10] = [
+            (
+                |sc| sc.manipulator.base_side_m = Some(0.5),
+                "manipulator.base_side_m",
+                "not together with manipulator.base_m",
+            ),
+            (
+                |sc| sc.manipulator.base_m = None,
+                "manipulator.base_m",
+                "the three pivots",
+            ),
+            (
+                |sc| sc.manipulator.base_centre_m = Some([0.3, 0.2]),
+                "manipulator.base_centre_m",
+                "only with manipulator.base_side_m",
+            ),
+            (
+                |sc| {
+                    sc.manipulator.base_m = None;
+                    sc.manipulator.base_side_m = Some(0.5);
+                    sc.path.shape = PathShape::Csv {
+                        file: "p.csv".into(),
+                    };
+                },
+                "manipulator.base_centre_m",
+                "required with manipulator.base_side_m on a csv path",
+            ),
+            (
+                |sc| sc.path.accel_fraction = Some(0.3),
+                "path.accel_fraction",
+                "used only with time_scaling",
+            ),
+            (
+                |sc| sc.path.mean_speed_m_s = None,
+                "path.duration_s",
+                "give duration_s or mean_speed_m_s",
+            ),
+            (
+                |sc| sc.corridor.alpha_range_rad = Some([1.0, -1.0]),
+                "corridor.alpha_range_rad",
+                "finite lo < hi",
+            ),
+            (
+                |sc| sc.run.control_rate_hz = 3000.0,
+                "run.control_rate_hz",
+                "a whole number of integrator.dt_s steps",
+            ),
+            (
+                |sc| sc.sensors.noise_std_rad = 0.1,
+                "sensors.noise_std_rad",
+                "0 under continuous control",
+            ),
+            (
+                |sc| sc.actuators.delay_samples = 1,
+                "actuators.delay_samples",
+                "0 under continuous control",
+            ),
+        ];
+        for (edit, key, words) in cases {
+            let mut sc = Scenario::paper();
+            edit(&mut sc);
+            match sc.validate() {
+                Err(SimError::OutOfRange {
+                    key: named,
+                    allowed,
+                    ..
+                }) => {
+                    assert_eq!(named, key);
+                    assert!(allowed.contains(words), "{key}: {allowed}");
+                }
+                other => panic!("{key}: {other:?}"),
+            }
+        }
+        // Sampled, the noise and the delay are fine; so is a period of whole steps.
+        let mut sc = Scenario::paper();
+        sc.run.control_rate_hz = 2500.0;
+        sc.sensors.noise_std_rad = 0.1;
+        sc.actuators.delay_samples = 1;
+        assert!(sc.validate().is_ok());
+    }
+}
