@@ -386,14 +386,7 @@ impl Scenario {
     /// [`SimError::Control`], [`SimError::Io`].
     pub fn reference(&self, base_dir: &Path) -> Result<Reference, SimError> {
         let p = &self.path;
-        let scaling = match p.time_scaling {
-            ScalingKind::Cubic => TimeScaling::Cubic,
-            ScalingKind::Quintic => TimeScaling::Quintic,
-            ScalingKind::Linear => TimeScaling::Linear,
-            ScalingKind::Trapezoidal => TimeScaling::Trapezoidal {
-                accel_fraction: p.accel_fraction.unwrap_or(0.25),
-            },
-        };
+        let scaling = p.scaling();
         let speed = p.mean_speed_m_s.unwrap_or(0.2);
         let one = |path: Primitive| -> Result<Reference, SimError> {
             let duration_s = p.duration_s.unwrap_or_else(|| path.length() / speed);
@@ -437,32 +430,53 @@ impl Scenario {
             PathShape::Polyline { points_m } => {
                 let r = Reference::polyline(points_m, scaling, speed)?;
                 match p.duration_s {
-                    // Stretch the segments to the requested total duration.
-                    Some(d) => {
-                        let total = r.duration_s();
-                        let segs = r
-                            .segments()
-                            .iter()
-                            .map(|s| Segment {
-                                duration_s: s.duration_s * d / total,
-                                ..s.clone()
-                            })
-                            .collect();
-                        Ok(Reference::new(segs)?)
-                    }
+                    Some(d) => stretched(&r, d),
                     None => Ok(r),
                 }
             }
             PathShape::Spline { points_m } => one(Primitive::Spline(Spline::new(points_m)?)),
             PathShape::Csv { file } => {
-                let file = base_dir.join(file);
-                let text = std::fs::read_to_string(&file).map_err(|source| SimError::Io {
-                    path: file.display().to_string(),
-                    source,
-                })?;
-                let pts = Reference::read_csv_points(&text)?;
+                let pts = csv_points(&base_dir.join(file))?;
                 one(Primitive::Spline(Spline::new(&pts)?))
             }
         }
     }
+}
+
+impl PathConfig {
+    /// The time law of the file's `time_scaling` (a trapezoid's `accel_fraction` by default
+    /// 0.25).
+    fn scaling(&self) -> TimeScaling {
+        match self.time_scaling {
+            ScalingKind::Cubic => TimeScaling::Cubic,
+            ScalingKind::Quintic => TimeScaling::Quintic,
+            ScalingKind::Linear => TimeScaling::Linear,
+            ScalingKind::Trapezoidal => TimeScaling::Trapezoidal {
+                accel_fraction: self.accel_fraction.unwrap_or(0.25),
+            },
+        }
+    }
+}
+
+/// `r` with every segment's duration scaled alike, so that the whole takes `duration_s`.
+fn stretched(r: &Reference, duration_s: f64) -> Result<Reference, SimError> {
+    let total = r.duration_s();
+    let segs = r
+        .segments()
+        .iter()
+        .map(|s| Segment {
+            duration_s: s.duration_s * duration_s / total,
+            ..s.clone()
+        })
+        .collect();
+    Ok(Reference::new(segs)?)
+}
+
+/// The points of a path's CSV file (`x_m,y_m` per line).
+fn csv_points(file: &Path) -> Result<Vec<[f64; 2]>, SimError> {
+    let text = std::fs::read_to_string(file).map_err(|source| SimError::Io {
+        path: file.display().to_string(),
+        source,
+    })?;
+    Ok(Reference::read_csv_points(&text)?)
 }
