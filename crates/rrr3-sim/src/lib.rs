@@ -44,9 +44,9 @@ pub use run_dir::{
     read_run_end, read_timeseries, write_run_dir,
 };
 pub use runner::{
-    ControlTiming, DEFAULT_OUTPUT_INTERVAL_S, DEFAULT_S_STOP, Integrator, KeepRecords, MIN_STEP_S,
-    PAPER_DT_S, PAPER_DURATION_S, Record, RecordSink, RunOptions, RunResult, RunSettings,
-    Simulation, SimulationBuilder, Stage, State, StopReason,
+    ControlTiming, DEFAULT_OUTPUT_INTERVAL_S, DEFAULT_S_STOP, DOPRI_FIRST_STEP_S, DOPRI_MIN_STEP_S,
+    Integrator, KeepRecords, MIN_STEP_S, PAPER_DT_S, PAPER_DURATION_S, Record, RecordSink,
+    RunOptions, RunResult, RunSettings, Simulation, SimulationBuilder, Stage, State, StopReason,
 };
 pub use scenario::{
     ActuatorsConfig, BARRIER_NULL_DAMPING_PER_S, ControllerConfig, ControllerKind, CorridorConfig,

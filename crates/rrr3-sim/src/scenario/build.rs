@@ -81,7 +81,13 @@ impl Scenario {
         RunSettings {
             integrator: match g.kind {
                 IntegratorKind::Rk4 => Integrator::Rk4 { dt_s: g.dt_s },
-                IntegratorKind::Dopri5 => Integrator::dormand_prince(g.rtol, g.atol, g.max_step_s),
+                IntegratorKind::Dopri5 => Integrator::DormandPrince {
+                    rtol: g.rtol,
+                    atol: g.atol,
+                    max_step_s: g.max_step_s,
+                    first_step_s: g.first_step_s,
+                    min_step_s: g.min_step_s,
+                },
             },
             duration_s: self.run.duration_s,
             control: if self.run.control_rate_hz > 0.0 {

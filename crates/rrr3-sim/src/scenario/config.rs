@@ -197,6 +197,11 @@ pub struct IntegratorConfig {
     pub atol: f64,
     /// Dormand–Prince largest step, seconds.
     pub max_step_s: f64,
+    /// Dormand–Prince first trial step, seconds (default 1e-4; at most `max_step_s`).
+    pub first_step_s: f64,
+    /// Dormand–Prince smallest step, seconds (default 1e-12): a run whose error control
+    /// asks for less stops with `step_size_too_small`.
+    pub min_step_s: f64,
     /// The output grid of both integrators, seconds (default 1e-3): RK4 writes a record every
     /// `round(output_interval_s / dt_s)` steps (at least every step), Dormand–Prince clips
     /// its steps to land on it. The summary's extrema are taken over every step all the same.
@@ -272,6 +277,8 @@ impl Default for IntegratorConfig {
             rtol: 1e-10,
             atol: 1e-12,
             max_step_s: 1e-2,
+            first_step_s: crate::DOPRI_FIRST_STEP_S,
+            min_step_s: crate::DOPRI_MIN_STEP_S,
             output_interval_s: crate::DEFAULT_OUTPUT_INTERVAL_S,
         }
     }

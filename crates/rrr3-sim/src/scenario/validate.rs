@@ -322,6 +322,9 @@ impl Scenario {
         c.one("integrator.rtol", g.rtol, RTOL);
         c.one("integrator.atol", g.atol, POSITIVE);
         c.one("integrator.max_step_s", g.max_step_s, STEP_S);
+        c.one("integrator.first_step_s", g.first_step_s, POSITIVE);
+        c.one("integrator.min_step_s", g.min_step_s, POSITIVE);
+        c.rule(min_step_at_most_max_step);
         c.one("integrator.output_interval_s", g.output_interval_s, STEP_S);
     }
 
@@ -481,6 +484,20 @@ fn alpha_range_ordered(sc: &Scenario) -> Result<(), SimError> {
     }
 }
 
+/// Dormand–Prince's smallest step is at most its largest.
+fn min_step_at_most_max_step(sc: &Scenario) -> Result<(), SimError> {
+    let g = &sc.integrator;
+    if g.min_step_s <= g.max_step_s {
+        Ok(())
+    } else {
+        Err(range_err(
+            "integrator.min_step_s",
+            g.min_step_s,
+            "a number > 0 and <= integrator.max_step_s",
+        ))
+    }
+}
+
 /// A sampled controller on RK4 holds its output for a whole number of steps.
 fn control_period_whole_steps(sc: &Scenario) -> Result<(), SimError> {
     let (rate, dt) = (sc.run.control_rate_hz, sc.integrator.dt_s);
@@ -636,7 +653,7 @@ mod tests {
     #[test]
     fn each_rule_names_its_key() {
         type Edit = fn(&mut Scenario);
-        let cases: [(Edit, &str, &str); 10] = [
+        let cases: [(Edit, &str, &str); 11] = [
             (
                 |sc| sc.manipulator.base_side_m = Some(0.5),
                 "manipulator.base_side_m",
@@ -677,6 +694,11 @@ mod tests {
                 |sc| sc.corridor.alpha_range_rad = Some([1.0, -1.0]),
                 "corridor.alpha_range_rad",
                 "finite lo < hi",
+            ),
+            (
+                |sc| sc.integrator.min_step_s = 0.02,
+                "integrator.min_step_s",
+                "<= integrator.max_step_s",
             ),
             (
                 |sc| sc.run.control_rate_hz = 3000.0,
