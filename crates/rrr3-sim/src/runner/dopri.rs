@@ -71,6 +71,20 @@ fn step_factor(err: f64) -> f64 {
     }
 }
 
+/// The step-size controller: the step to try after a step of size `hs` (the controller's
+/// own step `h`, or less where it was clipped) with error norm `err`. An accepted clipped
+/// step does not shrink the controller's idea of a good step; a rejected clipped step was
+/// stretched to its limit, so it retries at most half of itself (the stretch cannot give
+/// back the same rejected step for ever).
+fn next_step(h: f64, hs: f64, err: f64, clipped: bool) -> f64 {
+    let factor = step_factor(err);
+    match (err <= 1.0, clipped) {
+        (true, true) => h.max(hs * factor),
+        (false, true) => (hs * factor).min(0.5 * hs),
+        (_, false) => hs * factor,
+    }
+}
+
 /// The step from `t` of size `h`, clipped to land on `limit` when it would end within
 /// [`LAND_TOL_S`] of it or beyond; and whether it was clipped.
 fn clip_step(t: f64, h: f64, limit: f64) -> (f64, bool) {
@@ -127,7 +141,7 @@ impl Simulation {
                     continue;
                 }
             };
-            let factor = step_factor(err);
+            h = next_step(h, hs, err, clipped);
             if err <= 1.0 {
                 t += hs;
                 y = y_new;
@@ -141,20 +155,8 @@ impl Simulation {
                 while on_grid && next_out <= t + LAND_TOL_S {
                     next_out += p.out_dt;
                 }
-                // Do not let a clipped step shrink the controller's idea of a good step.
-                h = if clipped {
-                    h.max(hs * factor)
-                } else {
-                    hs * factor
-                };
             } else {
                 counts.rejected += 1;
-                h = hs * factor;
-                // A clipped step was stretched to its limit: retry at most half of it, so
-                // that the stretch cannot give back the same rejected step for ever.
-                if clipped {
-                    h = h.min(0.5 * hs);
-                }
                 if h < p.min_step {
                     return Ok(StopReason::StepSizeTooSmall { t_s: t, h_s: h });
                 }
