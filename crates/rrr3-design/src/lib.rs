@@ -20,7 +20,6 @@ pub use problem::{
     BASE_CENTRE_KEY, BASE_SIDE_KEY, Evaluation, Objective, Problem, Task, TaskResult,
 };
 pub use report::{evaluations_csv, pareto, record_json, write_files};
-pub use rrr3_sim::error_chain;
 pub use search::{DesignRun, Evaluator, SearchOptions, Threads, search};
 pub use var::Var;
 
